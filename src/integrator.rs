@@ -79,6 +79,9 @@ pub(crate) fn kick_drift(
         for k in 0..position.len() {
             let im = inv_mass[species[k].index()];
             if im == 0.0 {
+                // Frozen particles keep their velocity; a moving wall's particles translate
+                // with it, so its conservative roughness moves with the wall.
+                position[k] += velocity[k] * dt;
                 continue;
             }
             velocity[k] += force[k] * (half * im);
@@ -92,6 +95,7 @@ pub(crate) fn kick_drift(
             let im = inv_mass[species[k].index()];
             if im == 0.0 {
                 predicted[k] = velocity[k];
+                position[k] += velocity[k] * dt;
                 continue;
             }
             velocity[k] += force[k] * (half * im);

@@ -189,10 +189,11 @@ fn no_particle_is_lost_under_strong_driving() {
 }
 
 /// Reference: plane Couette flow between walls moving at -U and +U is linear (constant shear
-/// stress). Measured: the frozen random wall gives a partial slip, the fitted line reaches the
-/// wall speeds about 0.7 r_c beyond each interface (no-slip would be 0); asserted: R^2 > 0.99,
-/// the line passes through zero mid-channel (|u| < 0.05 U), and both slip lengths lie in
-/// [0, 1] r_c (less than one cutoff, the range of the wall's friction).
+/// stress) with slope 2U/H under no-slip. Measured (seed of `channel`): slope 0.2495 against
+/// 0.25, slip lengths -0.035 and 0.052 r_c. Before the wall particles moved with their wall
+/// (a static rough wall with only its velocity set) the slope was 0.209 and the slip 0.7-0.8
+/// r_c. Asserted: R^2 > 0.99, slope within 3 % of 2U/H, the line through zero mid-channel
+/// (|u| < 0.05 U), and both slip lengths within 0.2 r_c of the interface.
 #[test]
 fn couette_profile_is_linear() {
     let u = 1.0;
@@ -213,8 +214,14 @@ fn couette_profile_is_linear() {
     );
     assert!(line.r2 > 0.99, "R^2 = {}", line.r2);
     assert!(line.at(0.5 * (lo + hi)).abs() < 0.05 * u, "{line:?}");
+    assert!(
+        (line.slope / (2.0 * u / H) - 1.0).abs() < 0.03,
+        "slope {} against {}",
+        line.slope,
+        2.0 * u / H
+    );
     for b in [slip_lo, slip_hi] {
-        assert!((0.0..1.0).contains(&b), "slip length {b}: {line:?}");
+        assert!(b.abs() < 0.2, "slip length {b}: {line:?}");
     }
     assert_eq!(sim.lost_particles(), 0);
 }
