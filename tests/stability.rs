@@ -609,38 +609,125 @@ fn guard_interval_and_cost() {
 // Soak
 
 /// The paper's scene for `steps`: bounds on area, perimeter, offset, mean flow, leaks.
+/// Thermal temperature from the velocity component across the flow, `<m v_y^2>` over the mobile
+/// particles (the mean flow is along x, so no flow profile needs subtracting).
+fn transverse_temperature(sim: &Simulation) -> f64 {
+    let p = sim.particles();
+    let (mut sum, mut n) = (0.0, 0usize);
+    for k in 0..p.len() {
+        let im = sim.inverse_mass(p.species()[k]);
+        if im != 0.0 {
+            sum += p.velocities()[k].y * p.velocities()[k].y / im;
+            n += 1;
+        }
+    }
+    sum / n as f64
+}
+
+/// Mean x-velocity of the plasma particles (`r_c / t_DPD`).
+fn plasma_velocity(sim: &Simulation, plasma: SpeciesId) -> f64 {
+    let p = sim.particles();
+    let (mut sum, mut n) = (0.0, 0usize);
+    for k in 0..p.len() {
+        if p.species()[k] == plasma {
+            sum += p.velocities()[k].x;
+            n += 1;
+        }
+    }
+    sum / n as f64
+}
+
+/// The paper's scene for `steps` steps, with the issue's drift bounds on temperature, area,
+/// perimeter and energy, judged on means over windows of 1,000 steps (10 snapshots, 10 t_DPD;
+/// the instantaneous area fluctuates by sqrt(kT/k_a) = 1.3 %, and the extremes are printed):
+/// every window's mean area within 3 % of A0 and perimeter within 2 % of N l0; the transverse
+/// temperature `<m v_y^2>` within 2 % of kT = 1 on average and its two halves (after the flow
+/// settles, 10,000 steps) within 1 % of each other (no heating, no cooling: one window's mean
+/// of 10 snapshots scatters by ~1 %); the plasma's mean velocity (the flow's energy) in the two
+/// halves within 3 %; no bead closer than 0.5 r_c to a wall (the upright cell starts 0.92 r_c away). The cell's offset from the centerline is printed, not
+/// bounded: with cytosol 5x as viscous it drifts towards a slipper (docs/validation.md).
 fn soak(steps: u64) {
     let scene = ChannelCell::default();
-    let (mut sim, _) = scene.build().unwrap();
-    let n = sim.mobile_count() as f64;
+    let (mut sim, sp) = scene.build().unwrap();
     let chunk = 100;
+    let window = 10;
     let (mut wa, mut wp, mut woff) = (0.0f64, 0.0f64, 0.0f64);
-    let (mut umin, mut umax) = (f64::INFINITY, 0.0f64);
-    for _ in 0..steps / chunk {
+    let (mut ia, mut ip) = (0.0f64, 0.0f64);
+    let (mut tmin, mut tmax) = (f64::INFINITY, 0.0f64);
+    let (mut plasma_u, mut kt_series) = (Vec::new(), Vec::new());
+    let mut clearance = f64::INFINITY;
+    let (mut sa, mut sp_, mut soff, mut st, mut su) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    let (lo, hi) = (sim.walls().unwrap().lower, sim.walls().unwrap().upper);
+    for k in 1..=steps / chunk {
         sim.run(chunk).unwrap();
         let s = sim.cell_snapshot(0, scene.centerline()).unwrap();
-        wa = wa.max(s.area_error.abs());
-        wp = wp.max(s.perimeter_error.abs());
-        woff = woff.max((s.centroid.y - scene.centerline()).abs());
-        // Mean x-velocity of the mobile particles (the walls do not move).
-        let u = sim.total_momentum().x / n;
-        umin = umin.min(u);
-        umax = umax.max(u);
+        ia = ia.max(s.area_error.abs());
+        ip = ip.max(s.perimeter_error.abs());
+        sa += s.area_error;
+        sp_ += s.perimeter_error;
+        soff += s.centroid.y - scene.centerline();
+        st += transverse_temperature(&sim);
+        su += plasma_velocity(&sim, sp.plasma);
+        for b in sim.cell_beads(0).unwrap() {
+            let y = sim.domain().wrap(b).y;
+            clearance = clearance.min(y - lo).min(hi - y);
+        }
+        if k % window == 0 {
+            let w = window as f64;
+            wa = wa.max((sa / w).abs());
+            wp = wp.max((sp_ / w).abs());
+            woff = woff.max((soff / w).abs());
+            tmin = tmin.min(st / w);
+            tmax = tmax.max(st / w);
+            kt_series.push(st / w);
+            plasma_u.push(su / w);
+            (sa, sp_, soff, st, su) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        }
     }
     assert_finite(&sim);
-    let kt = sim.kinetic_temperature();
+    // The flow starts from the kinetic-theory profile and settles to the measured viscosity
+    // within H^2 rho / eta ~ 60 t_DPD: drift compares the two halves after 10,000 steps.
+    let settled = plasma_u.len().min(11) - 1;
+    let half = settled + (plasma_u.len() - settled) / 2;
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+    let halves = |v: &[f64]| {
+        if half > settled && half < v.len() {
+            (mean(&v[settled..half]), mean(&v[half..]))
+        } else {
+            (mean(&v[settled..]), mean(&v[settled..]))
+        }
+    };
+    let (u_first, u_last) = halves(&plasma_u);
+    let (kt_first, kt_last) = halves(&kt_series);
+    let kt_mean = mean(&kt_series);
+    let series = |v: &[f64]| {
+        v.iter()
+            .map(|x| format!("{x:.3}"))
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    eprintln!("plasma u by window: {}", series(&plasma_u));
+    eprintln!("transverse kT by window: {}", series(&kt_series));
     eprintln!(
-        "{steps} steps: worst area {wa:.4}, perimeter {wp:.4}, offset {woff:.3}, mean u in \
-         [{umin:.3}, {umax:.3}], kT with flow {kt:.3}, barrier {:?}",
+        "{steps} steps, worst 1,000-step means: area {wa:.4}, perimeter {wp:.4}, offset \
+         {woff:.3}; transverse kT mean {kt_mean:.4}, halves {kt_first:.4} / {kt_last:.4}, \
+         windows in [{tmin:.4}, {tmax:.4}]; plasma u halves {u_first:.4} / {u_last:.4}; \
+         closest bead to a wall {clearance:.3}; instantaneous extremes: area {ia:.4}, perimeter \
+         {ip:.4}; barrier {:?}",
         sim.barrier_stats()
     );
     assert!(wa < 0.03, "area {wa}");
     assert!(wp < 0.02, "perimeter {wp}");
-    assert!(woff < 0.5, "offset {woff}");
-    // Mass-weighted mean flow: U = 1 requested; the measured viscosity is 7 % below the kinetic
-    // estimate and the cytosol and beads weigh 5, so allow [0.8, 1.6].
-    assert!(umin > 0.8 && umax < 1.6, "u in [{umin}, {umax}]");
-    assert!((1.0..2.5).contains(&kt), "kT {kt}");
+    assert!((kt_mean - 1.0).abs() < 0.02, "transverse kT {kt_mean}");
+    assert!(
+        (kt_last / kt_first - 1.0).abs() < 0.01,
+        "transverse kT drifts {kt_first} -> {kt_last}"
+    );
+    assert!(
+        (u_last / u_first - 1.0).abs() < 0.03,
+        "plasma u drifts {u_first} -> {u_last}"
+    );
+    assert!(clearance > 0.5, "bead {clearance} from a wall");
     assert_eq!(sim.barrier_stats().leaks, 0);
     assert_eq!(sim.lost_particles(), 0);
     assert_eq!(sim.particles_outside_channel(), 0);
@@ -652,9 +739,10 @@ fn soak_paper_scene_short() {
     soak(1500);
 }
 
-/// Case 30. The 1e5-step soak (`-- --ignored`, about 5 minutes). Known to fail (open): at step
-/// 25,821 an oscillation of beads 77–79 grows until the guard stops the run ("displacement");
-/// see docs/validation.md, "Hard cases".
+/// Case 30. The 1e5-step soak (`-- --ignored`, about 2 minutes). Before the barrier's
+/// collisions conserved energy it failed near step 10,000–26,000: every bounce charged the beads
+/// for a reflection off an infinitely heavy wall, heating the membrane until a bead oscillation
+/// ran away (docs/validation.md, "Hard cases").
 #[test]
 #[ignore]
 fn soak_paper_scene_long() {

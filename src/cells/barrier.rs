@@ -2,10 +2,12 @@
 //!
 //! Over one step every point moves on a straight line (beads from their old to their new
 //! positions, fluid particles likewise), so a crossing is the first root in `[0, 1]` of the
-//! collinearity quadratic of [`sweep_hit`]. A crossing particle is bounced back
-//! relative to the segment, `v' = 2 u - v` with `u` the velocity of the segment point it hit,
-//! and its momentum change `m (v' - v)` is taken from the segment's two beads in proportion to
-//! the hit's position along the segment (`1 - s`, `s`), so total momentum is conserved.
+//! collinearity quadratic of [`sweep_hit`]. A crossing particle's path is reflected off the
+//! segment's motion, `v' = 2 u - v` with `u` the velocity of the segment point it hit, so it
+//! ends the step on its own side. Its velocity changes by an elastic collision with that point
+//! (see [`collision_impulse`]): the relative velocity is reversed with the beads' recoil, the
+//! impulse is shared by the segment's two beads in proportion to the hit's position along it
+//! (`1 - s`, `s`), and both total momentum and kinetic energy are conserved.
 //!
 //! Then an independent check runs: every particle near the cell is tested by point in polygon
 //! against the new membrane, cytosol of the cell must be inside and every other fluid particle
@@ -129,6 +131,7 @@ pub(crate) fn apply(cell: &Cell, input: &mut BarrierInput<'_>) -> BarrierStats {
         let mut start = p0;
         let mut t_start = 0.0;
         let mut v = input.velocity[i];
+        let mut v_path_in = v;
         let mut last: Option<usize> = None;
         let mut p_final = p1;
         for bounce_count in 1..=MAX_BOUNCES {
@@ -179,12 +182,14 @@ pub(crate) fn apply(cell: &Cell, input: &mut BarrierInput<'_>) -> BarrierStats {
             let a = old[k] + (new[k] - old[k]) * t_hit;
             let e = (old[k1] + (new[k1] - old[k1]) * t_hit) - a;
             let stick = bounce_count == MAX_BOUNCES;
-            let v_new = if stick {
+            // The rest of the path: reflected off the segment's motion over the step (or riding
+            // on it), so the particle ends on its own side of the new membrane.
+            let v_path = if stick {
                 u
             } else {
-                bounce(v, u, da, e, hit - a, db - da)
+                bounce(v_path_in, u, da, e, hit - a, db - da)
             };
-            p_final = hit + v_new * ((1.0 - t_hit) * dt);
+            p_final = hit + v_path * ((1.0 - t_hit) * dt);
             if stick {
                 // The point at s moves with u, so it ends on the new segment; step off it onto
                 // the particle's side (the left normal of a counterclockwise ring points in).
@@ -193,22 +198,26 @@ pub(crate) fn apply(cell: &Cell, input: &mut BarrierInput<'_>) -> BarrierStats {
                 p_final += if expected_inside { left } else { -left } * 1e-6;
                 stats.sticks += 1;
             }
-            let dv = v_new - v;
+            // The velocities: a collision of the particle with the segment's material point,
+            // whose beads recoil. Elastic for a bounce, perfectly inelastic for a stick.
+            let (ia, ib) = (input.bead_index[k], input.bead_index[k1]);
+            let u_point = input.velocity[ia] * (1.0 - s) + input.velocity[ib] * s;
+            let restitution = if stick { 0.0 } else { 1.0 };
+            let j = collision_impulse(v - u_point, im, inv_m_bead, s, restitution);
+            let dv = -j * im;
             if !input.predicted.is_empty() {
                 input.predicted[i] += dv;
             }
-            // Momentum m dv taken from the two beads: sum of m v stays the same.
-            let dp_momentum = dv / im;
-            for (b, w) in [(k, 1.0 - s), (k1, s)] {
-                let bi = input.bead_index[b];
-                let kick = dp_momentum * (w * inv_m_bead);
-                input.velocity[bi] -= kick;
+            for (bi, w) in [(ia, 1.0 - s), (ib, s)] {
+                let kick = j * (w * inv_m_bead);
+                input.velocity[bi] += kick;
                 if !input.predicted.is_empty() {
-                    input.predicted[bi] -= kick;
+                    input.predicted[bi] += kick;
                 }
             }
+            v_path_in = v_path;
             stats.bounces += 1;
-            v = v_new;
+            v += dv;
             start = hit;
             t_start = t_hit;
             last = Some(k);
@@ -225,6 +234,24 @@ pub(crate) fn apply(cell: &Cell, input: &mut BarrierInput<'_>) -> BarrierStats {
         input.position[i] = p_final - off;
     }
     stats
+}
+
+/// The impulse (momentum taken from the particle, given to the segment) of a collision between
+/// a particle of inverse mass `inv_m` and the point at `s` along a segment of two beads of inverse
+/// mass `inv_m_bead`, at relative velocity `v_rel = v - u_point`. The point's effective mass is
+/// `1 / M = ((1 - s)^2 + s^2) / m_bead` (the beads take the impulse in shares `1 - s`, `s`), the
+/// reduced mass `mu = 1 / (1/m + 1/M)`, and
+///
+/// ```text
+/// J = (1 + e) mu v_rel
+/// ```
+///
+/// reverses the relative velocity for `e = 1` (kinetic energy conserved exactly) and cancels it
+/// for `e = 0` (energy lost `mu v_rel^2 / 2`). Reflecting as off an infinitely heavy wall and
+/// charging the beads for it would add `2 m^2 / M v_rel^2` of energy per bounce.
+fn collision_impulse(v_rel: Vector, inv_m: Real, inv_m_bead: Real, s: Real, e: Real) -> Vector {
+    let inv_point = ((1.0 - s) * (1.0 - s) + s * s) * inv_m_bead;
+    v_rel * ((1.0 + e) / (inv_m + inv_point))
 }
 
 /// The velocity after a bounce-back off a moving, rotating segment `e` (rate of change `de`,
@@ -273,5 +300,44 @@ fn repair(ring: &[Vector], p: Vector, inside: bool) -> Vector {
             return candidate;
         }
         step *= 2.0;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// An elastic bounce conserves the momentum and kinetic energy of particle + two beads
+        /// and reverses the relative velocity at the hit point; a stick conserves momentum, loses
+        /// energy and leaves no relative velocity.
+        #[test]
+        fn collisions_conserve_momentum_and_energy(
+            m in 0.1f64..10.0, mb in 0.1f64..10.0, s in 0.0f64..1.0,
+            vx in -5.0f64..5.0, vy in -5.0f64..5.0,
+            ax in -5.0f64..5.0, ay in -5.0f64..5.0, bx in -5.0f64..5.0, by in -5.0f64..5.0,
+            stick in any::<bool>(),
+        ) {
+            let (v, va, vb) = (Vector::new(vx, vy), Vector::new(ax, ay), Vector::new(bx, by));
+            let u = va * (1.0 - s) + vb * s;
+            let e = if stick { 0.0 } else { 1.0 };
+            let j = collision_impulse(v - u, 1.0 / m, 1.0 / mb, s, e);
+            let (v2, va2, vb2) = (v - j / m, va + j * (1.0 - s) / mb, vb + j * s / mb);
+            let p = |v: Vector, a: Vector, b: Vector| v * m + (a + b) * mb;
+            let ke = |v: Vector, a: Vector, b: Vector| {
+                0.5 * m * v.length_squared() + 0.5 * mb * (a.length_squared() + b.length_squared())
+            };
+            let scale = 1.0 + ke(v, va, vb);
+            prop_assert!((p(v2, va2, vb2) - p(v, va, vb)).length() < 1e-10 * scale);
+            let rel = v2 - (va2 * (1.0 - s) + vb2 * s);
+            if stick {
+                prop_assert!(ke(v2, va2, vb2) <= ke(v, va, vb) + 1e-10 * scale);
+                prop_assert!(rel.length() < 1e-9 * scale);
+            } else {
+                prop_assert!((ke(v2, va2, vb2) - ke(v, va, vb)).abs() < 1e-10 * scale);
+                prop_assert!((rel + (v - u)).length() < 1e-9 * scale);
+            }
+        }
     }
 }
