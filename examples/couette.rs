@@ -13,7 +13,7 @@
 mod common;
 
 use common::{Args, Series, fail, svg_plot};
-use dpd_rbc::observe::ChannelProfile;
+use dpd_rbc::observe::{ChannelProfile, ShearStressProfile, WallShearStress};
 use dpd_rbc::prelude::*;
 
 fn main() {
@@ -65,12 +65,21 @@ fn main() {
         .unwrap_or_else(|e| fail(e));
     sim.run(equilibrate).unwrap_or_else(|e| fail(e));
     let mut profile = ChannelProfile::new(fluid, y0, y1, length, 4.0).unwrap_or_else(|e| fail(e));
+    let mut stress = ShearStressProfile::new(y0, y1, length, 4.0).unwrap_or_else(|e| fail(e));
+    let mut wall_stress = WallShearStress::new();
     for k in 0..steps {
         sim.step().unwrap_or_else(|e| fail(e));
+        sim.sample_wall_forces(&mut wall_stress);
         if k % 5 == 0 {
             profile.sample(sim.particles());
+            sim.sample_shear_stress(&mut stress);
         }
     }
+    // tau_xy is uniform in Couette flow: the channel mean of the profile and the walls' drag
+    // (lower wall dragged to +x, upper to -x) measure it twice.
+    let tau_profile = stress.mean(y0, y1);
+    let [lower, upper] = wall_stress.per_length();
+    let tau_walls = 0.5 * (lower.x - upper.x);
     // The bulk line (one r_c away from each wall), where the fluid has its full set of partners.
     let fit = profile
         .fit_line(y0 + 1.0, y1 - 1.0)
@@ -80,9 +89,9 @@ fn main() {
     let slip_lower = y0 - fit.position_of(-u);
     let slip_upper = fit.position_of(u) - y1;
     let bins = profile.bins();
-    let mut text = String::from("y,ux,density\n");
-    for b in &bins {
-        text += &format!("{},{},{}\n", b.y, b.ux, b.density);
+    let mut text = String::from("y,ux,density,shear_stress\n");
+    for (b, s) in bins.iter().zip(stress.bins()) {
+        text += &format!("{},{},{},{}\n", b.y, b.ux, b.density, s.total);
     }
     let csv = out.join("profile.csv");
     std::fs::write(&csv, text).unwrap_or_else(|e| fail(e));
@@ -122,6 +131,10 @@ fn main() {
         "fit_r2": fit.r2,
         "slip_length_lower": slip_lower,
         "slip_length_upper": slip_upper,
+        "shear_stress": tau_profile,
+        "wall_shear_stress": tau_walls,
+        "viscosity": tau_walls / fit.slope,
+        "viscosity_from_profile": tau_profile / fit.slope,
         "lost_particles": sim.lost_particles(),
         "particles_outside_channel": sim.particles_outside_channel(),
         "profile_csv": csv.display().to_string(),
@@ -135,6 +148,12 @@ fn main() {
             fit.slope,
             fit.slope / no_slip,
             fit.r2
+        );
+        println!(
+            "  shear stress {tau_profile:.4} (profile) / {tau_walls:.4} (wall drag): viscosity \
+             {:.4} / {:.4}",
+            tau_profile / fit.slope,
+            tau_walls / fit.slope
         );
         println!(
             "  apparent slip {slip_lower:.3} / {slip_upper:.3} r_c; profile in {}",

@@ -4,7 +4,7 @@
 //! ```text
 //! cargo run --release --example poiseuille -- [--height H] [--length L] [--density RHO]
 //!     [--a A] [--gamma G] [--mass M] [--force F | --mean-velocity U] [--thickness T]
-//!     [--wall-density RHO_W] [--dt DT]
+//!     [--wall-density RHO_W] [--adaptive-wall-force] [--dt DT]
 //!     [--equilibrate STEPS] [--steps STEPS] [--seed S] [--reverse] [--out DIR] [--json] [--quiet]
 //! ```
 //!
@@ -26,11 +26,11 @@
 mod common;
 
 use common::{Args, Progress, Series, fail, svg_plot};
-use dpd_rbc::observe::{ChannelProfile, ParabolaFit};
+use dpd_rbc::observe::{ChannelProfile, ParabolaFit, ShearStressProfile, WallShearStress};
 use dpd_rbc::prelude::*;
 
 fn main() {
-    let args = Args::parse(&["json", "reverse", "quiet"]);
+    let args = Args::parse(&["json", "reverse", "quiet", "adaptive-wall-force"]);
     let height: f64 = args.get("height", 10.0);
     let length: f64 = args.get("length", 40.0);
     let density: f64 = args.get("density", 6.0);
@@ -48,6 +48,8 @@ fn main() {
     let force: Option<f64> = args.maybe("force");
     let mean_velocity: Option<f64> = args.maybe("mean-velocity");
     let reverse = args.flag("reverse");
+    // The near-wall density remedy: learnt during the settling and equilibration, then fixed.
+    let adaptive = args.flag("adaptive-wall-force");
     let json = args.flag("json");
     let quiet = args.flag("quiet") || json;
     let out = args.out_dir("poiseuille");
@@ -82,9 +84,17 @@ fn main() {
             .domain(Domain::channel(length, height + 2.0 * thickness).unwrap_or_else(|e| fail(e)))
             .walls({
                 let w = Walls::new(wall).with_thickness(thickness);
-                match wall_density {
+                let w = match wall_density {
                     Some(d) => w.with_density(d),
                     None => w,
+                };
+                if adaptive {
+                    w.with_adaptive_force(AdaptiveWallForce {
+                        adapt_steps: 1000 + equilibrate,
+                        ..AdaptiveWallForce::default()
+                    })
+                } else {
+                    w
                 }
             })
             .body_force(BodyForce::Uniform(Vector::new(force, 0.0)))
@@ -101,11 +111,15 @@ fn main() {
         None => (0.0, 2.0 * height),
     };
     let mut profile = ChannelProfile::new(fluid, y0, y1, length, 4.0).unwrap_or_else(|e| fail(e));
+    let mut stress = ShearStressProfile::new(y0, y1, length, 4.0).unwrap_or_else(|e| fail(e));
+    let mut wall_stress = WallShearStress::new();
     let mut progress = Progress::new("steps", steps as f64, !quiet);
     for k in 0..steps {
         sim.step().unwrap_or_else(|e| fail(e));
+        sim.sample_wall_forces(&mut wall_stress);
         if k % 5 == 0 {
             profile.sample(sim.particles());
+            sim.sample_shear_stress(&mut stress);
         }
         if k % 100 == 0 {
             progress.update(k as f64);
@@ -169,10 +183,26 @@ fn main() {
         .map(|b| (b.density - density).abs() / density)
         .fold(0.0, f64::max);
 
+    // Momentum balance: each wall carries half the body force, and tau_xy falls by rho F per
+    // unit height (`d tau / dy = -rho F`); without walls only the profile is measured.
+    let n_fluid = sim.mobile_count() as f64;
+    let wall_drag = sim.walls().map(|_| {
+        let [lower, upper] = wall_stress.per_length();
+        0.5 * (lower.x + upper.x)
+    });
+    let wall_drag_expected = n_fluid * force / (2.0 * length);
+    let stress_slope = if reverse {
+        stress.fit_line(0.0, height).map(|l| l.slope)
+    } else {
+        stress.fit_line(y0, y1).map(|l| l.slope)
+    }
+    .unwrap_or(f64::NAN);
+    let stress_bins = stress.bins();
+
     let csv = out.join("profile.csv");
-    let mut text = String::from("y,ux,density\n");
-    for b in &bins {
-        text += &format!("{},{},{}\n", b.y, b.ux, b.density);
+    let mut text = String::from("y,ux,density,shear_stress\n");
+    for (b, s) in bins.iter().zip(&stress_bins) {
+        text += &format!("{},{},{},{}\n", b.y, b.ux, b.density, s.total);
     }
     std::fs::write(&csv, text).unwrap_or_else(|e| fail(e));
     let measured: Vec<(f64, f64)> = bins.iter().map(|b| (b.y, b.ux)).collect();
@@ -211,6 +241,34 @@ fn main() {
         ],
     );
 
+    let densities: Vec<(f64, f64)> = bins.iter().map(|b| (b.y, b.density)).collect();
+    let bulk: Vec<(f64, f64)> = vec![(y0, density), (y1, density)];
+    svg_plot(
+        &out.join("density.svg"),
+        &format!(
+            "density across the channel ({})",
+            if adaptive {
+                "adaptive wall force"
+            } else {
+                "plain frozen walls"
+            }
+        ),
+        "y / r_c",
+        "number density / r_c^-2",
+        &[
+            Series {
+                name: "measured (4 bins per r_c)",
+                points: &densities,
+                line: false,
+            },
+            Series {
+                name: "bulk density",
+                points: &bulk,
+                line: true,
+            },
+        ],
+    );
+
     let summary = serde_json::json!({
         "mode": if reverse { "reverse-poiseuille" } else { "walls" },
         "viscosity": viscosity,
@@ -221,6 +279,11 @@ fn main() {
         "slip_length": slip_length,
         "wall_density_deviation": wall_density_deviation,
         "lost_particles": sim.lost_particles(),
+        "adaptive_wall_force": adaptive,
+        "wall_shear_stress": wall_drag,
+        "wall_shear_stress_expected": if reverse { None } else { Some(wall_drag_expected) },
+        "shear_stress_slope": stress_slope,
+        "shear_stress_slope_expected": -density * force,
         "force": force,
         "height": height,
         "length": length,
@@ -251,6 +314,13 @@ fn main() {
             "  u_max {u_max:.4}, u_mean {u_mean:.4}, slip length {slip_length:.3}, max density deviation {:.1} %",
             100.0 * wall_density_deviation
         );
+        if let Some(d) = wall_drag {
+            println!(
+                "  wall shear stress {d:.4} (momentum balance N F / 2L = {wall_drag_expected:.4}), \
+                 d tau/dy {stress_slope:.4} (-rho F = {:.4})",
+                -density * force
+            );
+        }
         println!(
             "  lost particles {}; results in {}",
             sim.lost_particles(),

@@ -33,6 +33,8 @@ pub enum Effect {
     MembraneBarrier,
     /// Bounce-back of fluid particles at the walls of a channel ([`crate::boundary`]).
     WallBounceBack,
+    /// The adaptive near-wall force ([`crate::boundary::AdaptiveWallForce`]).
+    WallForce,
     /// Checks for non-finite or runaway values.
     StabilityGuard,
 }
@@ -51,6 +53,7 @@ impl Effect {
             Effect::MembraneForces => "membrane-forces",
             Effect::MembraneBarrier => "membrane-barrier",
             Effect::WallBounceBack => "wall-bounce-back",
+            Effect::WallForce => "wall-force",
             Effect::StabilityGuard => "stability-guard",
         }
     }
@@ -83,6 +86,8 @@ pub enum Stage {
     Barrier,
     /// Wall bounce-back after the drift.
     WallBounceBack,
+    /// The adaptive near-wall force (sampling the density while it adapts, and the force).
+    WallForce,
     /// The stability guard.
     StabilityGuard,
 }
@@ -99,6 +104,7 @@ impl Stage {
             Stage::Membrane => "membrane",
             Stage::Barrier => "barrier",
             Stage::WallBounceBack => "wall-bounce-back",
+            Stage::WallForce => "wall-force",
             Stage::StabilityGuard => "stability-guard",
         }
     }
@@ -165,4 +171,7 @@ pub struct WorkCounters {
     pub body_force_applications: u64,
     /// Fluid particles reflected at a wall interface.
     pub wall_reflections: u64,
+    /// Particle updates by the adaptive near-wall force.
+    #[serde(default)]
+    pub wall_force_applications: u64,
 }

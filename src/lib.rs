@@ -54,7 +54,7 @@ pub use simulation::{Simulation, SimulationBuilder};
 
 /// The types most scenes need.
 pub mod prelude {
-    pub use crate::boundary::{Reflection, Walls};
+    pub use crate::boundary::{AdaptiveWallForce, Reflection, Walls};
     pub use crate::domain::Domain;
     pub use crate::dpd::noise::Seed;
     pub use crate::effects::{Effect, Stage};

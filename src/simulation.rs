@@ -23,7 +23,7 @@ use std::time::Instant;
 use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 
-use crate::boundary::{WallGeometry, Walls};
+use crate::boundary::{WallForceState, WallGeometry, Walls};
 use crate::cells::barrier::{self, BarrierInput, BarrierStats};
 use crate::cells::{Cell, CellConfig, SubstepInput};
 use crate::domain::Domain;
@@ -36,6 +36,7 @@ use crate::guard::{self, GoodState, StabilityReport};
 use crate::integrator::{self, VelocityVerlet};
 use crate::math::{Real, Vector};
 use crate::neighbors::{CellGrid, CellList};
+use crate::observe::{ShearStressProfile, WallShearStress};
 use crate::particles::{ParticleId, Particles, SpeciesId};
 use crate::species::{InteractionMatrix, SpeciesTable};
 
@@ -408,6 +409,13 @@ impl SimulationBuilder {
         if wall_geometry.is_some() {
             effects.push(Effect::WallBounceBack);
         }
+        let wall_force = self
+            .walls
+            .and_then(|w| w.adaptive_force)
+            .map(WallForceState::new);
+        if wall_force.is_some() {
+            effects.push(Effect::WallForce);
+        }
         if self.guard_interval > 0 {
             effects.push(Effect::StabilityGuard);
         }
@@ -431,6 +439,8 @@ impl SimulationBuilder {
             body_force: self.body_force,
             walls: wall_geometry,
             lost_particles: 0,
+            wall_impulse: [Vector::ZERO; 2],
+            wall_force,
             max_displacement: self.max_displacement * self.cutoff,
             guard_interval: self.guard_interval,
             effects,
@@ -797,6 +807,12 @@ pub struct Simulation {
     body_force: Option<BodyForce>,
     walls: Option<WallGeometry>,
     lost_particles: u64,
+    /// Momentum handed to the lower and upper wall by bounce-back since the build.
+    #[serde(default)]
+    wall_impulse: [Vector; 2],
+    /// The adaptive near-wall force, when the walls have one.
+    #[serde(default)]
+    wall_force: Option<WallForceState>,
     max_displacement: Real,
     guard_interval: u64,
     effects: Vec<Effect>,
@@ -844,13 +860,15 @@ impl Simulation {
             let inv_mass = &self.inv_mass;
             let species = &p.species;
             let c = w.bounce_back(
-                |k| inv_mass[species[k].index()] != 0.0,
+                |k| inv_mass[species[k].index()],
                 &mut p.position,
                 &mut p.velocity,
                 &mut p.predicted_velocity,
             );
             self.counters.wall_reflections += c.reflected;
             self.lost_particles += c.lost;
+            self.wall_impulse[0] += c.impulse[0];
+            self.wall_impulse[1] += c.impulse[1];
             self.timings.add(Stage::WallBounceBack, t1.elapsed());
         }
         let t1 = Instant::now();
@@ -861,6 +879,14 @@ impl Simulation {
             self.timings.add(Stage::PeriodicWrap, t1.elapsed());
         }
         self.step += 1;
+        if let (Some(state), Some(g)) = (self.wall_force.as_mut(), self.walls) {
+            // Sampled here, not in compute_forces, so recompute_forces stays idempotent.
+            let t = Instant::now();
+            let (inv_mass, species) = (&self.inv_mass, &self.particles.species);
+            let mobile = |k: usize| inv_mass[species[k].index()] != 0.0;
+            state.sample(&g, self.kt, mobile, &self.particles.position);
+            self.timings.add(Stage::WallForce, t.elapsed());
+        }
         self.compute_forces();
         let t2 = Instant::now();
         let p = &mut self.particles;
@@ -943,6 +969,16 @@ impl Simulation {
             }
             self.counters.body_force_applications += applied;
             self.timings.add(Stage::BodyForce, t2.elapsed());
+        }
+
+        if let (Some(state), Some(g)) = (self.wall_force.as_mut(), self.walls) {
+            let t3 = Instant::now();
+            let inv_mass = &self.inv_mass;
+            let species = &p.species;
+            let mobile = |k: usize| inv_mass[species[k].index()] != 0.0;
+            self.counters.wall_force_applications +=
+                state.apply(&g, mobile, &p.position, &mut p.force);
+            self.timings.add(Stage::WallForce, t3.elapsed());
         }
     }
 
@@ -1226,6 +1262,112 @@ impl Simulation {
     /// region (they were clamped back to the interface); zero in a sound run. Without walls, 0.
     pub fn lost_particles(&self) -> u64 {
         self.lost_particles
+    }
+
+    /// The adaptive near-wall force's potentials `(h, U(h))` at its bin centres (`r_c`, `kT`),
+    /// `h` the distance from the interface, for the lower and upper wall; `None` without one.
+    pub fn wall_force_potential(&self) -> Option<[Vec<(Real, Real)>; 2]> {
+        self.wall_force
+            .as_ref()
+            .map(|s| [s.potential(0), s.potential(1)])
+    }
+
+    /// `true` while the adaptive near-wall force still learns its potential.
+    pub fn wall_force_adapting(&self) -> bool {
+        self.wall_force.as_ref().is_some_and(|s| s.adapting())
+    }
+
+    /// Momentum `sum m (v - v')` that bounce-back has handed to the lower and upper wall since
+    /// the build (`m r_c / t_DPD`); `None` without walls.
+    pub fn wall_impulses(&self) -> Option<[Vector; 2]> {
+        self.walls.map(|_| self.wall_impulse)
+    }
+
+    /// The DPD force of the current step on the lower and upper wall: the sum of the forces on
+    /// each wall's frozen particles (`kT / r_c`; forces between particles of one wall cancel).
+    /// `None` without walls.
+    pub fn wall_forces(&self) -> Option<[Vector; 2]> {
+        let g = self.walls?;
+        let p = &self.particles;
+        let mut f = [Vector::ZERO; 2];
+        for k in 0..p.len() {
+            if self.inv_mass[p.species[k].index()] == 0.0 {
+                let side = usize::from(p.position[k].y >= g.upper);
+                if !g.contains(p.position[k].y) {
+                    f[side] += p.force[k];
+                }
+            }
+        }
+        Some(f)
+    }
+
+    /// Adds the current step to a [`WallShearStress`] meter: the walls' DPD forces and the
+    /// bounce-back momentum so far. Without walls, nothing is added.
+    pub fn sample_wall_forces(&self, meter: &mut WallShearStress) {
+        if let (Some(f), Some(j)) = (self.wall_forces(), self.wall_impulses()) {
+            meter.add(self.time(), self.domain.size().x, f, j);
+        }
+    }
+
+    /// Adds the current state to a [`ShearStressProfile`]: the kinetic term of every mobile
+    /// particle and the conservative + dissipative force of every pair within `r_c`, at the
+    /// velocities the step's forces used (all species, walls included; membrane spring, area and bending forces are not pair forces of
+    /// the fluid and are left out). In a box periodic in y the pair lines are wrapped.
+    pub fn sample_shear_stress(&self, profile: &mut ShearStressProfile) {
+        let p = &self.particles;
+        for k in 0..p.len() {
+            let im = self.inv_mass[p.species[k].index()];
+            if im != 0.0 {
+                let v = p.velocity[k];
+                profile.add_kinetic(p.position[k].y, v.x * v.y / im);
+            }
+        }
+        // The dissipative force must see the velocities the step's forces saw: the prediction
+        // `v~`, or for lambda = 1/2 the half-kicked `v - dt/2 f/m`. The fully kicked velocities
+        // already carry half of that friction, and its phase per step is O(1) at gamma = 45.
+        let used: Vec<Vector> = if p.predicted_velocity.is_empty() {
+            let half = 0.5 * self.integrator.dt;
+            (0..p.len())
+                .map(|k| {
+                    let im = self.inv_mass[p.species[k].index()];
+                    p.velocity[k] - p.force[k] * (half * im)
+                })
+                .collect()
+        } else {
+            p.predicted_velocity.clone()
+        };
+        let periodic_y = self.domain.periodic_axes()[1];
+        let ly = self.domain.size().y;
+        let inv_rc = 1.0 / self.dpd.cutoff();
+        self.cell_list
+            .for_each_pair(&p.position, self.dpd.cutoff(), |i, j, d| {
+                let k = self.dpd.coefficients(p.species[i], p.species[j]);
+                let r = d.length();
+                if r == 0.0 {
+                    return;
+                }
+                let w = 1.0 - r * inv_rc;
+                let dv = used[i] - used[j];
+                let s = k.a * w - k.gamma * w * w * d.dot(dv) / r;
+                let value = d.y * d.x * s / r;
+                let (ya, yb) = (p.position[i].y, p.position[i].y - d.y);
+                if periodic_y && !(0.0..ly).contains(&yb) {
+                    // Split the line where it leaves the box and wrap the outer piece.
+                    let len = d.y.abs();
+                    let (inner, outer) = if yb < 0.0 {
+                        (0.0, yb + ly)
+                    } else {
+                        (ly, yb - ly)
+                    };
+                    let edge = if yb < 0.0 { ly } else { 0.0 };
+                    let f_in = (ya - inner).abs() / len;
+                    profile.add_pair(ya, inner, value * f_in);
+                    profile.add_pair(outer, edge, value * (1.0 - f_in));
+                } else {
+                    profile.add_pair(ya, yb, value);
+                }
+            });
+        profile.finish_sample();
     }
 
     /// Mobile particles currently outside the fluid region `[t, Ly - t)` of a walled channel

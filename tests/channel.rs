@@ -4,7 +4,7 @@
 //!
 //! Parameters are the paper's fluid (density 6, a = 25, gamma = 45, kT = 1) in small boxes.
 
-use dpd_rbc::observe::{ChannelProfile, ParabolaFit};
+use dpd_rbc::observe::{ChannelProfile, ParabolaFit, ShearStressProfile, WallShearStress};
 use dpd_rbc::prelude::*;
 
 const DENSITY: f64 = 6.0;
@@ -40,8 +40,17 @@ fn channel(l: f64, h: f64, walls: impl Fn(SpeciesId) -> Walls) -> (SimulationBui
     (b, fluid)
 }
 
+/// Profiles sampled over a run.
+struct Sampled {
+    prof: ChannelProfile,
+    stress: ShearStressProfile,
+    wall: WallShearStress,
+    sim: Simulation,
+}
+
 /// Equilibrates (1000 steps at dt = 0.005 for the random start, then `develop` at 0.01) and
-/// samples the fluid profile every 5 steps for `steps` steps.
+/// samples the fluid's velocity, density and shear-stress profiles every 5 steps and the wall
+/// forces every step, for `steps` steps.
 fn sample_profile(
     mut sim: Simulation,
     fluid: SpeciesId,
@@ -49,20 +58,29 @@ fn sample_profile(
     y1: f64,
     develop: u64,
     steps: u64,
-) -> (ChannelProfile, Simulation) {
+) -> Sampled {
     sim.set_dt(0.005).unwrap();
     sim.run(1000).unwrap();
     sim.set_dt(0.01).unwrap();
     sim.run(develop).unwrap();
     let l = sim.domain().size().x;
     let mut prof = ChannelProfile::new(fluid, y0, y1, l, 4.0).unwrap();
+    let mut stress = ShearStressProfile::new(y0, y1, l, 4.0).unwrap();
+    let mut wall = WallShearStress::new();
     for k in 0..steps {
         sim.step().unwrap();
+        sim.sample_wall_forces(&mut wall);
         if k % 5 == 0 {
             prof.sample(sim.particles());
+            sim.sample_shear_stress(&mut stress);
         }
     }
-    (prof, sim)
+    Sampled {
+        prof,
+        stress,
+        wall,
+        sim,
+    }
 }
 
 const H: f64 = 8.0;
@@ -71,22 +89,22 @@ const L: f64 = 10.0;
 /// thermal noise of the binned means.
 const F: f64 = 0.4;
 
-fn walled_poiseuille() -> (ParabolaFit, ChannelProfile, Simulation) {
+fn walled_poiseuille() -> (ParabolaFit, Sampled) {
     let (b, fluid) = channel(L, H, Walls::new);
     let sim = b
         .body_force(BodyForce::Uniform(Vector::new(F, 0.0)))
         .build()
         .unwrap();
     let (lo, hi) = (sim.walls().unwrap().lower, sim.walls().unwrap().upper);
-    let (prof, sim) = sample_profile(sim, fluid, lo, hi, 4000, 8000);
-    (prof.fit_parabola(lo, hi).unwrap(), prof, sim)
+    let s = sample_profile(sim, fluid, lo, hi, 4000, 8000);
+    (s.prof.fit_parabola(lo, hi).unwrap(), s)
 }
 
 /// Reference: plane Poiseuille flow is a parabola (Navier–Stokes with a uniform body force).
 /// Also reports the viscosity, slip length and near-wall density for docs/validation.md.
 #[test]
 fn walled_poiseuille_profile_is_parabolic() {
-    let (fit, prof, sim) = walled_poiseuille();
+    let (fit, Sampled { prof, sim, .. }) = walled_poiseuille();
     let w = *sim.walls().unwrap();
     let eta = fit.viscosity(DENSITY, F);
     let bins = prof.bins();
@@ -115,7 +133,7 @@ fn walled_poiseuille_profile_is_parabolic() {
 /// bulk viscosity without walls; the walled channel must agree within 5 %.
 #[test]
 fn walled_viscosity_matches_reverse_poiseuille() {
-    let (fit, _, _) = walled_poiseuille();
+    let (fit, _) = walled_poiseuille();
     let eta_walls = fit.viscosity(DENSITY, F);
 
     let mut t = SpeciesTable::new();
@@ -130,7 +148,7 @@ fn walled_viscosity_matches_reverse_poiseuille() {
         .seed(12)
         .build()
         .unwrap();
-    let (prof, _) = sample_profile(sim, fluid, 0.0, ly, 4000, 8000);
+    let prof = sample_profile(sim, fluid, 0.0, ly, 4000, 8000).prof;
     let lower = prof.fit_parabola(0.0, H).unwrap();
     let upper = prof.fit_parabola(H, ly).unwrap();
     let eta_rp = 0.5 * (lower.viscosity(DENSITY, F) + upper.viscosity(DENSITY, F));
@@ -189,7 +207,8 @@ fn no_particle_is_lost_under_strong_driving() {
 }
 
 /// Reference: plane Couette flow between walls moving at -U and +U is linear (constant shear
-/// stress) with slope 2U/H under no-slip. Measured (seed of `channel`): slope 0.2495 against
+/// stress) with slope 2U/H under no-slip, and its shear stress over the slope is the viscosity
+/// that Poiseuille flow measures. Measured (seed of `channel`): slope 0.2495 against
 /// 0.25, slip lengths -0.035 and 0.052 r_c. Before the wall particles moved with their wall
 /// (a static rough wall with only its velocity set) the slope was 0.209 and the slip 0.7-0.8
 /// r_c. Asserted: R^2 > 0.99, slope within 3 % of 2U/H, the line through zero mid-channel
@@ -200,7 +219,12 @@ fn couette_profile_is_linear() {
     let (b, fluid) = channel(L, H, |w| Walls::new(w).with_velocities(-u, u));
     let sim = b.build().unwrap();
     let (lo, hi) = (sim.walls().unwrap().lower, sim.walls().unwrap().upper);
-    let (prof, sim) = sample_profile(sim, fluid, lo, hi, 4000, 6000);
+    let Sampled {
+        prof,
+        stress,
+        wall,
+        sim,
+    } = sample_profile(sim, fluid, lo, hi, 4000, 6000);
     let line = prof.fit_line(lo, hi).unwrap();
     let slip_lo = lo - line.position_of(-u);
     let slip_hi = line.position_of(u) - hi;
@@ -224,6 +248,78 @@ fn couette_profile_is_linear() {
         assert!(b.abs() < 0.2, "slip length {b}: {line:?}");
     }
     assert_eq!(sim.lost_particles(), 0);
+    let tau = stress.mean(lo + 1.0, hi - 1.0);
+    let flat = stress.fit_line(lo, hi).unwrap();
+    let [lower, upper] = wall.per_length();
+    println!(
+        "Couette stress: tau bulk {tau:.4}, line through all bins {:.4} + {:.5} y, walls {:.4} / \
+         {:.4}, eta = tau / slope = {:.4}",
+        flat.intercept,
+        flat.slope,
+        lower.x,
+        -upper.x,
+        tau / line.slope
+    );
+    // tau is uniform in Couette flow: the two walls' drags and the profile's channel mean are
+    // one number up to noise (the bins scatter by ~12 %, the walls by ~4 %).
+    let tau_walls = 0.5 * (lower.x - upper.x);
+    let tau_profile = flat.at(0.5 * (lo + hi));
+    assert!(
+        (lower.x + upper.x).abs() < 0.1 * tau_walls,
+        "{lower} {upper}"
+    );
+    assert!(
+        (tau_profile / tau_walls - 1.0).abs() < 0.1,
+        "{tau_profile} vs {tau_walls}"
+    );
+    // Viscosity from the stress against the walled Poiseuille viscosity of the same fluid.
+    let eta_poiseuille = walled_poiseuille().0.viscosity(DENSITY, F);
+    for (what, eta) in [
+        ("wall drag", tau_walls / line.slope),
+        ("profile", tau_profile / line.slope),
+    ] {
+        println!("Couette viscosity from the {what}: {eta:.4} (Poiseuille {eta_poiseuille:.4})");
+        assert!(
+            (eta / eta_poiseuille - 1.0).abs() < 0.08,
+            "{what}: {eta} vs {eta_poiseuille}"
+        );
+    }
+}
+
+/// Reference: momentum balance of plane Poiseuille flow. Each wall carries half the body
+/// force, `tau_w = N F / (2 L)`, and the shear stress falls linearly across the channel,
+/// `d tau_xy / dy = -rho F`, through zero mid-channel.
+#[test]
+fn poiseuille_stress_balances_the_body_force() {
+    let (fit, s) = walled_poiseuille();
+    let g = *s.sim.walls().unwrap();
+    let (lo, hi) = (g.lower, g.upper);
+    let n = s.sim.mobile_count() as f64;
+    let tau_w = n * F / (2.0 * L);
+    let [lower, upper] = s.wall.per_length();
+    let line = s.stress.fit_line(lo, hi).unwrap();
+    let rho = n / (L * (hi - lo));
+    let mid = 0.5 * (lo + hi);
+    let eta_stress = line.slope / (2.0 * fit.c2);
+    println!(
+        "Poiseuille stress: drag on the walls {:.4} / {:.4} against N F / 2L = {tau_w:.4}; tau line slope \
+         {:.4} against -rho F = {:.4} (R^2 {:.5}), tau(mid) {:.4}; eta from stress and the \
+         parabola {eta_stress:.4}, from the parabola {:.4}",
+        lower.x,
+        upper.x,
+        line.slope,
+        -rho * F,
+        line.r2,
+        line.at(mid),
+        fit.viscosity(DENSITY, F)
+    );
+    // Both walls are dragged along the flow (+x): tau_xy = lower.x at the lower wall and
+    // -upper.x at the upper one.
+    for w in [lower.x, upper.x] {
+        assert!((w / tau_w - 1.0).abs() < 0.03, "wall {w} vs {tau_w}");
+    }
+    assert!((line.slope / (-rho * F) - 1.0).abs() < 0.05, "{line:?}");
+    assert!(line.at(mid).abs() < 0.05 * tau_w, "{line:?}");
 }
 
 fn invalid_name(r: Result<Simulation>) -> &'static str {
@@ -354,4 +450,55 @@ fn specular_walls_with_prediction_keep_particles_in() {
     }
     assert_eq!(sim.lost_particles(), 0);
     assert!(sim.work_counters().wall_reflections > 0);
+}
+
+/// Largest relative deviation of a bin's density from the fluid density.
+fn largest_density_deviation(prof: &ChannelProfile) -> f64 {
+    prof.bins()
+        .iter()
+        .map(|b| (b.density - DENSITY).abs() / DENSITY)
+        .fold(0.0, f64::max)
+}
+
+/// Reference: a fluid at rest or in slow flow has a uniform density up to the walls; plain
+/// frozen walls pile it up in the first bin (24 % here). The adaptive near-wall force
+/// (Fedosov & Karniadakis 2009), learnt over the first 10,000 steps and then fixed, must flatten
+/// it to within 5 % in every 0.25 r_c bin while leaving the flow's viscosity and no-slip intact
+/// (within 5 % of the plain wall's, slip under 0.2 r_c). Measured: 3.6 % (plain 17.4 %), eta
+/// 9.895 (plain 9.875), slip 0.10 / 0.11 r_c. A gain of 0.5 with updates every 250 steps for
+/// 5,000 steps left 7 %.
+#[test]
+fn adaptive_wall_force_flattens_the_near_wall_density() {
+    let (plain_fit, plain) = walled_poiseuille();
+    let (b, fluid) = channel(L, H, |w| {
+        Walls::new(w).with_adaptive_force(AdaptiveWallForce::default())
+    });
+    let sim = b
+        .body_force(BodyForce::Uniform(Vector::new(F, 0.0)))
+        .build()
+        .unwrap();
+    assert!(sim.has_effect(Effect::WallForce));
+    let g = *sim.walls().unwrap();
+    let s = sample_profile(sim, fluid, g.lower, g.upper, 9000, 8000);
+    assert!(!s.sim.wall_force_adapting());
+    let fit = s.prof.fit_parabola(g.lower, g.upper).unwrap();
+    let (dev_plain, dev) = (
+        largest_density_deviation(&plain.prof),
+        largest_density_deviation(&s.prof),
+    );
+    let (eta_plain, eta) = (plain_fit.viscosity(DENSITY, F), fit.viscosity(DENSITY, F));
+    println!(
+        "adaptive wall force: largest density deviation {dev:.3} (plain {dev_plain:.3}), eta \
+         {eta:.4} (plain {eta_plain:.4}), slip {:.3} / {:.3}, R^2 {:.5}, potential {:?}",
+        fit.slip_length(g.lower),
+        fit.slip_length(g.upper),
+        fit.r2,
+        s.sim.wall_force_potential().unwrap()
+    );
+    assert!(dev < 0.05, "density deviation {dev}");
+    assert!((eta / eta_plain - 1.0).abs() < 0.05, "{eta} vs {eta_plain}");
+    for slip in [fit.slip_length(g.lower), fit.slip_length(g.upper)] {
+        assert!(slip.abs() < 0.2, "slip {slip}");
+    }
+    assert_eq!(s.sim.lost_particles(), 0);
 }

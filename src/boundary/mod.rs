@@ -22,6 +22,11 @@
 //!
 //! applied to the velocity and to the integrator's predicted velocity `v~`.
 
+mod wall_force;
+
+pub use wall_force::AdaptiveWallForce;
+pub(crate) use wall_force::WallForceState;
+
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result, require_positive};
@@ -53,6 +58,10 @@ pub struct Walls {
     pub upper_velocity: Real,
     /// How crossing particles are reflected.
     pub reflection: Reflection,
+    /// An optional adaptive near-wall force that flattens the density next to the walls
+    /// ([`AdaptiveWallForce`]); `None` (plain frozen walls) by default.
+    #[serde(default)]
+    pub adaptive_force: Option<AdaptiveWallForce>,
 }
 
 impl Walls {
@@ -65,6 +74,7 @@ impl Walls {
             lower_velocity: 0.0,
             upper_velocity: 0.0,
             reflection: Reflection::BounceBack,
+            adaptive_force: None,
         }
     }
 
@@ -84,6 +94,12 @@ impl Walls {
     pub fn with_velocities(mut self, lower: Real, upper: Real) -> Self {
         self.lower_velocity = lower;
         self.upper_velocity = upper;
+        self
+    }
+
+    /// The same walls with an adaptive near-wall force ([`AdaptiveWallForce`]).
+    pub fn with_adaptive_force(mut self, force: AdaptiveWallForce) -> Self {
+        self.adaptive_force = Some(force);
         self
     }
 
@@ -129,6 +145,9 @@ impl Walls {
                 ),
             ));
         }
+        if let Some(f) = &self.adaptive_force {
+            f.validate(channel)?;
+        }
         Ok(())
     }
 
@@ -160,13 +179,15 @@ pub struct WallGeometry {
 }
 
 /// What one bounce-back pass did.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub(crate) struct BounceCount {
     /// Particles reflected at an interface.
     pub reflected: u64,
     /// Particles still outside the channel after the mirror (they moved more than a channel
     /// height in one step); clamped back to the interface and counted as lost.
     pub lost: u64,
+    /// Momentum handed to the lower and upper wall by the reflections, `sum m (v - v')`.
+    pub impulse: [Vector; 2],
 }
 
 impl WallGeometry {
@@ -189,11 +210,11 @@ impl WallGeometry {
         }
     }
 
-    /// Puts every mobile particle (`inv_mass != 0`) that crossed an interface back inside and
+    /// Puts every mobile particle (`inv_mass(k) != 0`) that crossed an interface back inside and
     /// reflects its velocity (and its predicted velocity, when `predicted` is not empty).
     pub(crate) fn bounce_back(
         &self,
-        mobile: impl Fn(usize) -> bool,
+        inv_mass: impl Fn(usize) -> Real,
         position: &mut [Vector],
         velocity: &mut [Vector],
         predicted: &mut [Vector],
@@ -202,13 +223,14 @@ impl WallGeometry {
         let has_prediction = !predicted.is_empty();
         for k in 0..position.len() {
             let y = position[k].y;
-            if self.contains(y) || !mobile(k) {
+            let im = inv_mass(k);
+            if self.contains(y) || im == 0.0 {
                 continue;
             }
-            let (interface, wall) = if y < self.lower {
-                (self.lower, self.lower_velocity)
+            let (side, interface, wall) = if y < self.lower {
+                (0, self.lower, self.lower_velocity)
             } else {
-                (self.upper, self.upper_velocity)
+                (1, self.upper, self.upper_velocity)
             };
             let mut mirrored = 2.0 * interface - y;
             if mirrored < self.lower || mirrored > self.upper || !mirrored.is_finite() {
@@ -222,7 +244,9 @@ impl WallGeometry {
                 mirrored = self.upper.next_down();
             }
             position[k].y = mirrored;
-            velocity[k] = self.reflect(velocity[k], wall);
+            let reflected = self.reflect(velocity[k], wall);
+            count.impulse[side] += (velocity[k] - reflected) / im;
+            velocity[k] = reflected;
             if has_prediction {
                 predicted[k] = self.reflect(predicted[k], wall);
             }
@@ -257,14 +281,11 @@ mod tests {
             Vector::new(1.0, 1.0),
         ];
         let mut p = v.clone();
-        let c = g.bounce_back(|_| true, &mut r, &mut v, &mut p);
-        assert_eq!(
-            c,
-            BounceCount {
-                reflected: 2,
-                lost: 0
-            }
-        );
+        let c = g.bounce_back(|_| 0.5, &mut r, &mut v, &mut p);
+        assert_eq!((c.reflected, c.lost), (2, 0));
+        // m (v - v') with m = 2: the upper wall gets (2 (0.5 - 3.5), 2 (1 - -1)).
+        assert_eq!(c.impulse[1], Vector::new(-6.0, 4.0));
+        assert_eq!(c.impulse[0], Vector::new(2.0 * 0.6, -4.0));
         assert!((r[0].y - 8.8).abs() < 1e-12);
         assert!((r[1].y - 1.1).abs() < 1e-12);
         assert_eq!(v[0], Vector::new(3.5, -1.0));
@@ -278,7 +299,7 @@ mod tests {
         let g = geometry(Reflection::Specular);
         let mut r = vec![Vector::new(1.0, 9.0)];
         let mut v = vec![Vector::new(0.5, 1.0)];
-        g.bounce_back(|_| true, &mut r, &mut v, &mut []);
+        g.bounce_back(|_| 1.0, &mut r, &mut v, &mut []);
         assert!(g.contains(r[0].y), "{}", r[0].y);
         assert_eq!(v[0], Vector::new(0.5, -1.0));
     }
@@ -288,7 +309,7 @@ mod tests {
         let g = geometry(Reflection::BounceBack);
         let mut r = vec![Vector::new(1.0, -30.0)];
         let mut v = vec![Vector::ZERO];
-        let c = g.bounce_back(|_| true, &mut r, &mut v, &mut []);
+        let c = g.bounce_back(|_| 1.0, &mut r, &mut v, &mut []);
         assert_eq!(c.lost, 1);
         assert!(g.contains(r[0].y));
     }

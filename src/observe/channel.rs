@@ -136,12 +136,7 @@ impl ChannelProfile {
 
     /// Least-squares line through the bins with centres in `[y_from, y_to]` (Couette flow).
     pub fn fit_line(&self, y_from: Real, y_to: Real) -> Result<LineFit> {
-        let pts = self.points(y_from, y_to);
-        fit_polynomial::<2>(&pts).map(|c| LineFit {
-            intercept: c[0],
-            slope: c[1],
-            r2: r_squared(&pts, |y| c[0] + c[1] * y),
-        })
+        fit_line_points(&self.points(y_from, y_to))
     }
 
     fn points(&self, y_from: Real, y_to: Real) -> Vec<(Real, Real)> {
@@ -228,6 +223,15 @@ impl LineFit {
 
 /// Least-squares polynomial of degree `N - 1` by the normal equations in coordinates centred
 /// on the mean `y` (well conditioned for a handful of coefficients), returned in powers of `y`.
+/// Least-squares line through `(y, value)` points.
+pub(crate) fn fit_line_points(pts: &[(Real, Real)]) -> Result<LineFit> {
+    fit_polynomial::<2>(pts).map(|c| LineFit {
+        intercept: c[0],
+        slope: c[1],
+        r2: r_squared(pts, |y| c[0] + c[1] * y),
+    })
+}
+
 fn fit_polynomial<const N: usize>(pts: &[(Real, Real)]) -> Result<[Real; N]> {
     if pts.len() < N {
         return Err(Error::invalid(

@@ -1,0 +1,218 @@
+//! Shear stress across a channel: the Irving–Kirkwood profile `tau_xy(y)` of the fluid, and the
+//! tangential force the fluid exerts on each wall.
+//!
+//! The pressure tensor of a slab `[y, y + dy)` of a box `L` long (Irving & Kirkwood, J. Chem.
+//! Phys. 18, 817 (1950); slab form of Todd, Evans & Daivis, Phys. Rev. E 52, 1627 (1995)) is
+//!
+//! ```text
+//! P_xy = 1/(L dy) [ sum_{i in slab} m_i v_ix v_iy  +  sum_{i<j} f_ij x_ij,y F_ij,x ]
+//! ```
+//!
+//! with `x_ij = r_i - r_j`, `F_ij` the force on `i` from `j`, and `f_ij` the fraction of the
+//! straight line from `r_j` to `r_i` that lies in the slab. The shear stress is
+//! `tau_xy = -P_xy`: positive when the fluid above a plane drags the fluid below it towards +x,
+//! so `tau_xy = eta du/dy` in a Newtonian fluid. DPD pair forces are central, so
+//! `x_ij,y F_ij,x = x_ij,x F_ij,y`. The pair term uses the conservative and dissipative forces of
+//! eqs 7–8 at the sampled velocities; the random force is left out because its mean
+//! contribution is zero (`zeta_ij` is independent of the positions) and it only adds noise.
+//!
+//! Momentum balance checks both observables: in plane Poiseuille flow driven by a force `F` per
+//! particle, `d tau_xy / dy = -rho F`, and each wall carries half the total body force; in plane
+//! Couette flow `tau_xy` is the same everywhere and equals the wall's drag per unit length.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result, require_positive};
+use crate::math::{Real, Vector};
+
+/// One bin of a [`ShearStressProfile`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct StressBin {
+    /// Bin centre (`r_c`).
+    pub y: Real,
+    /// Kinetic part `-<sum m v_x v_y> / (L dy)` (`kT / r_c^2`).
+    pub kinetic: Real,
+    /// Pair (configurational) part `-<sum f x_y F_x> / (L dy)` (`kT / r_c^2`).
+    pub configurational: Real,
+    /// `tau_xy`, the sum of both (`kT / r_c^2`).
+    pub total: Real,
+}
+
+/// The time-averaged shear stress `tau_xy(y)` over `[y_min, y_max)` in bins, sampled by
+/// [`Simulation::sample_shear_stress`](crate::Simulation::sample_shear_stress).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ShearStressProfile {
+    y_min: Real,
+    bin_width: Real,
+    width: Real,
+    kinetic: Vec<Real>,
+    configurational: Vec<Real>,
+    samples: u64,
+}
+
+impl ShearStressProfile {
+    /// A profile over `y in [y_min, y_max)` of a box `width` long in x, in bins of
+    /// `1 / bins_per_length` (`r_c`), rounded to a whole number of bins.
+    pub fn new(y_min: Real, y_max: Real, width: Real, bins_per_length: Real) -> Result<Self> {
+        require_positive("stress bins per length", bins_per_length)?;
+        require_positive("stress profile width", width)?;
+        if !(y_min.is_finite() && y_max.is_finite() && y_max > y_min) {
+            return Err(Error::invalid(
+                "stress profile range",
+                format!("[{y_min}, {y_max})"),
+                "must be a finite, non-empty interval",
+            ));
+        }
+        let bins = ((y_max - y_min) * bins_per_length).round().max(1.0) as usize;
+        Ok(Self {
+            y_min,
+            bin_width: (y_max - y_min) / bins as Real,
+            width,
+            kinetic: vec![0.0; bins],
+            configurational: vec![0.0; bins],
+            samples: 0,
+        })
+    }
+
+    /// Snapshots taken.
+    pub fn samples(&self) -> u64 {
+        self.samples
+    }
+
+    /// The averaged profile, one entry per bin.
+    pub fn bins(&self) -> Vec<StressBin> {
+        let scale = -1.0 / (self.width * self.bin_width * self.samples.max(1) as Real);
+        (0..self.kinetic.len())
+            .map(|b| {
+                let (k, c) = (self.kinetic[b] * scale, self.configurational[b] * scale);
+                StressBin {
+                    y: self.y_min + (b as Real + 0.5) * self.bin_width,
+                    kinetic: k,
+                    configurational: c,
+                    total: k + c,
+                }
+            })
+            .collect()
+    }
+
+    /// Mean of `tau_xy` over the bins with centres in `[y_from, y_to]` (`kT / r_c^2`; NaN if
+    /// none).
+    pub fn mean(&self, y_from: Real, y_to: Real) -> Real {
+        let sel: Vec<Real> = self
+            .bins()
+            .into_iter()
+            .filter(|b| b.y >= y_from && b.y <= y_to)
+            .map(|b| b.total)
+            .collect();
+        sel.iter().sum::<Real>() / sel.len() as Real
+    }
+
+    /// Least-squares line `tau_xy = intercept + slope y` through the bins with centres in
+    /// `[y_from, y_to]` (`slope = -rho F` in Poiseuille flow).
+    pub fn fit_line(&self, y_from: Real, y_to: Real) -> Result<super::LineFit> {
+        let pts: Vec<(Real, Real)> = self
+            .bins()
+            .into_iter()
+            .filter(|b| b.y >= y_from && b.y <= y_to)
+            .map(|b| (b.y, b.total))
+            .collect();
+        super::channel::fit_line_points(&pts)
+    }
+
+    pub(crate) fn add_kinetic(&mut self, y: Real, m_vx_vy: Real) {
+        if let Some(b) = self.bin_of(y) {
+            self.kinetic[b] += m_vx_vy;
+        }
+    }
+
+    /// Spreads `value = x_ij,y F_ij,x` over the bins the segment `[y_a, y_b]` crosses, in
+    /// proportion to the length in each; a segment along x goes to the bin it lies in.
+    pub(crate) fn add_pair(&mut self, y_a: Real, y_b: Real, value: Real) {
+        let (lo, hi) = if y_a <= y_b { (y_a, y_b) } else { (y_b, y_a) };
+        let len = hi - lo;
+        if len == 0.0 {
+            if let Some(b) = self.bin_of(lo) {
+                self.configurational[b] += value;
+            }
+            return;
+        }
+        let bins = self.kinetic.len() as isize;
+        let first = ((lo - self.y_min) / self.bin_width).floor().max(0.0) as isize;
+        let last = ((hi - self.y_min) / self.bin_width).floor() as isize;
+        for b in first..=last.min(bins - 1) {
+            let b_lo = self.y_min + b as Real * self.bin_width;
+            let overlap = hi.min(b_lo + self.bin_width) - lo.max(b_lo);
+            if overlap > 0.0 {
+                self.configurational[b as usize] += value * overlap / len;
+            }
+        }
+    }
+
+    pub(crate) fn finish_sample(&mut self) {
+        self.samples += 1;
+    }
+
+    fn bin_of(&self, y: Real) -> Option<usize> {
+        let b = (y - self.y_min) / self.bin_width;
+        (b >= 0.0 && b < self.kinetic.len() as Real).then_some(b as usize)
+    }
+}
+
+/// The tangential drag of the fluid on each wall, averaged over samples taken by
+/// [`Simulation::sample_wall_forces`](crate::Simulation::sample_wall_forces): the DPD forces
+/// on the wall particles plus the momentum that bounce-back hands the walls.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct WallShearStress {
+    sum_force: [Vector; 2],
+    samples: u64,
+    first: Option<(Real, [Vector; 2])>,
+    last: Option<(Real, [Vector; 2])>,
+    length: Real,
+}
+
+impl WallShearStress {
+    /// An empty meter.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    pub(crate) fn add(
+        &mut self,
+        time: Real,
+        length: Real,
+        forces: [Vector; 2],
+        impulse: [Vector; 2],
+    ) {
+        self.sum_force[0] += forces[0];
+        self.sum_force[1] += forces[1];
+        self.samples += 1;
+        self.length = length;
+        if self.first.is_none() {
+            self.first = Some((time, impulse));
+        }
+        self.last = Some((time, impulse));
+    }
+
+    /// Samples taken.
+    pub fn samples(&self) -> u64 {
+        self.samples
+    }
+
+    /// Mean force per unit length on the lower and upper wall (`kT / r_c^2`): the DPD part
+    /// averaged over the samples, the bounce-back part as the momentum handed over between the
+    /// first and last sample divided by the time between them. `tau_xy` at the lower wall is
+    /// `lower.x`; at the upper wall it is `-upper.x`.
+    pub fn per_length(&self) -> [Vector; 2] {
+        let n = self.samples.max(1) as Real;
+        let mut out = [self.sum_force[0] / n, self.sum_force[1] / n];
+        if let (Some((t0, j0)), Some((t1, j1))) = (self.first, self.last)
+            && t1 > t0
+        {
+            for w in 0..2 {
+                out[w] += (j1[w] - j0[w]) / (t1 - t0);
+            }
+        }
+        let l = if self.length > 0.0 { self.length } else { 1.0 };
+        [out[0] / l, out[1] / l]
+    }
+}
