@@ -50,7 +50,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::boundary::{Reflection, Walls};
+use crate::boundary::{AdaptiveWallForce, Reflection, Walls};
 use crate::cells::{CellConfig, Cytosol, MembraneParams, Substeps};
 use crate::domain::Domain;
 use crate::error::{Error, Result};
@@ -234,6 +234,10 @@ pub struct WallsSpec {
     /// `"bounce_back"` (no slip, default) or `"specular"` (slip).
     #[serde(default)]
     pub reflection: ReflectionSpec,
+    /// The adaptive near-wall force (`adaptive_force = {}` for the defaults of
+    /// [`AdaptiveWallForce`], or any of its fields); none by default.
+    #[serde(default)]
+    pub adaptive_force: Option<AdaptiveWallForce>,
 }
 
 /// How the walls reflect crossing particles.
@@ -533,6 +537,9 @@ impl Scene {
                 });
             if let Some(d) = w.density {
                 walls = walls.with_density(d);
+            }
+            if let Some(f) = w.adaptive_force {
+                walls = walls.with_adaptive_force(f);
             }
             b = b.walls(walls);
         }

@@ -502,3 +502,52 @@ fn adaptive_wall_force_flattens_the_near_wall_density() {
     }
     assert_eq!(s.sim.lost_particles(), 0);
 }
+
+#[test]
+fn non_finite_body_force_is_rejected() {
+    for f in [f64::NAN, f64::INFINITY] {
+        let (b, _) = channel(L, H, Walls::new);
+        let r = b
+            .body_force(BodyForce::Uniform(Vector::new(f, 0.0)))
+            .build();
+        assert!(matches!(r, Err(Error::InvalidParameter { .. })), "{r:?}");
+    }
+}
+
+#[test]
+fn bad_adaptive_wall_force_settings_are_rejected() {
+    let cases = [
+        (
+            AdaptiveWallForce {
+                range: 5.0,
+                ..AdaptiveWallForce::default()
+            },
+            "wall force range",
+        ),
+        (
+            AdaptiveWallForce {
+                bins: 0,
+                ..AdaptiveWallForce::default()
+            },
+            "wall force bins",
+        ),
+        (
+            AdaptiveWallForce {
+                interval: 0,
+                ..AdaptiveWallForce::default()
+            },
+            "wall force interval",
+        ),
+        (
+            AdaptiveWallForce {
+                gain: 1.5,
+                ..AdaptiveWallForce::default()
+            },
+            "wall force gain",
+        ),
+    ];
+    for (f, name) in cases {
+        let (b, _) = channel(L, H, |w| Walls::new(w).with_adaptive_force(f));
+        assert_eq!(invalid_name(b.build()), name);
+    }
+}

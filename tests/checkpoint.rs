@@ -52,6 +52,8 @@ fn resume_matches(mut sim: Simulation, before: u64, after: u64, name: &str) {
     assert_eq!(resumed.work_counters(), sim.work_counters());
     assert_eq!(resumed.barrier_stats(), sim.barrier_stats());
     assert_eq!(resumed.lost_particles(), sim.lost_particles());
+    assert_eq!(resumed.wall_impulses(), sim.wall_impulses());
+    assert_eq!(resumed.wall_force_potential(), sim.wall_force_potential());
     for c in 0..sim.cells().len() {
         assert_eq!(resumed.cells()[c], sim.cells()[c]);
     }
@@ -60,6 +62,40 @@ fn resume_matches(mut sim: Simulation, before: u64, after: u64, name: &str) {
 #[test]
 fn fluid_box_resumes_bit_for_bit() {
     resume_matches(fluid(), 20, 30, "fluid.ckpt");
+}
+
+/// Moving walls with an adaptive near-wall force saved mid-adaptation (update every 10 steps):
+/// the learnt potential, the density counts and the wall impulses are state too.
+#[test]
+fn adaptive_walls_resume_bit_for_bit() {
+    let mut species = SpeciesTable::new();
+    let s = species.add(Species::new("fluid"));
+    let w = species.add(Species::frozen("wall"));
+    let sim = Simulation::builder()
+        .domain(Domain::channel(6.0, 8.0).unwrap())
+        .species(species)
+        .interactions({
+            let p = PairParams::new(25.0, 45.0);
+            InteractionMatrix::new()
+                .with(s, s, p)
+                .with(s, w, p)
+                .with(w, w, p)
+        })
+        .fill(s, 6.0)
+        .walls(
+            Walls::new(w)
+                .with_velocities(-0.5, 0.5)
+                .with_adaptive_force(AdaptiveWallForce {
+                    interval: 10,
+                    adapt_steps: 100,
+                    ..AdaptiveWallForce::default()
+                }),
+        )
+        .dt(0.005)
+        .seed(5)
+        .build()
+        .unwrap();
+    resume_matches(sim, 25, 40, "adaptive-walls.ckpt");
 }
 
 #[test]

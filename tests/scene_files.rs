@@ -254,3 +254,21 @@ fn deflation_scene_file_is_the_paper_protocol() {
         dpd_rbc::membrane::DeflationProtocol::paper()
     );
 }
+
+/// `[walls] adaptive_force = { ... }` turns on the near-wall force; left-out fields take their
+/// defaults and unknown ones are refused.
+#[test]
+fn walls_take_an_adaptive_force() {
+    let text = std::fs::read_to_string(scene_path("poiseuille.toml")).unwrap();
+    assert!(text.contains("[walls]"));
+    let with = text.replace("[walls]\n", "[walls]\nadaptive_force = { gain = 0.8 }\n");
+    let sim = Scene::from_toml_str(&with).unwrap().build().unwrap();
+    assert!(sim.has_effect(Effect::WallForce));
+    let plain = Scene::from_toml_str(&text).unwrap().build().unwrap();
+    assert!(!plain.has_effect(Effect::WallForce));
+    let bad = text.replace("[walls]\n", "[walls]\nadaptive_force = { gian = 0.8 }\n");
+    assert!(matches!(
+        Scene::from_toml_str(&bad),
+        Err(Error::SceneFile { .. })
+    ));
+}

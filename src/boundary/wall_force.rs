@@ -26,8 +26,10 @@ use super::WallGeometry;
 use crate::error::{Error, Result};
 use crate::math::{Real, Vector};
 
-/// Settings of the adaptive near-wall force (see the module docs).
+/// Settings of the adaptive near-wall force (see the module docs). In a scene file every field
+/// may be left out for its default.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct AdaptiveWallForce {
     /// Distance from each interface over which the force acts (`r_c`).
     pub range: Real,
