@@ -9,15 +9,17 @@
 //!
 //! - `dt` x `lambda` (0.5, 0.65), dt from 0.0025 to 0.05: the paper's plasma (rho 6, a 25,
 //!   gamma 45) in a periodic box; `kT` error against the target 1 (exact, fluctuation-dissipation)
-//!   and conservative-pressure error against the smallest dt at lambda 0.5. A dt the builder
-//!   refuses is listed with `status = "refused"`.
+//!   and conservative-pressure error against the smallest dt at lambda 0.5; viscosity error
+//!   (reverse Poiseuille in a periodic 10 x 16 box, F = 0.4) against the smallest dt at
+//!   lambda 0.5. A dt the builder refuses is listed with `status = "refused"`.
 //! - `beads` N (20 to 320): the paper's deflation to 65 % (`DeflationProtocol::with_beads`);
 //!   shape error = largest difference of length/L, width/L, waist/L against the largest N; the
 //!   cost is that of the paper's channel (12 um long) with that cell.
 //! - `substeps` (`Substeps::Fixed(n)`): a short run of the 12 um channel with the cell; errors
 //!   of the mean area error, mean perimeter error and final rear concavity against the run with
 //!   the most sub-steps.
-//! - `density` (3, 6): kT error against 1, and cost, at gamma 45.
+//! - `density` (3, 6): kT error against 1, the reverse-Poiseuille viscosity against the 2-D
+//!   kinetic theory, and cost, at gamma 45.
 //!
 //! `--quick` (< 1 min) shortens every run and stops the bead sweep at N = 160 (reference 160).
 //! Writes `rows.csv` and one SVG per knob (`error_vs_cost_<knob>.svg`, log10 axes, Pareto front
@@ -110,6 +112,53 @@ fn run_fluid(sim: &mut Simulation, t_eq: f64, t_run: f64) -> Result<FluidRun> {
     })
 }
 
+/// Viscosity from reverse Poiseuille flow (`BodyForce::ReversePoiseuille`, F = 0.4) in a
+/// periodic 10 x 16 box: each half's parabola gives `rho F / (2 |c2|)`. Returns the mean of the
+/// halves, half their difference (a statistical error estimate) and the seconds per t_DPD of
+/// the sampled part.
+fn reverse_poiseuille_viscosity(
+    rho: f64,
+    dt: f64,
+    lambda: f64,
+    seed: u64,
+    t_develop: f64,
+    t_sample: f64,
+) -> Result<(f64, f64, f64)> {
+    const F: f64 = 0.4;
+    let (l, h) = (10.0, 8.0);
+    let mut species = SpeciesTable::new();
+    let s = species.add(Species::new("plasma"));
+    let mut sim = Simulation::builder()
+        .domain(Domain::periodic(l, 2.0 * h)?)
+        .species(species)
+        .interactions(InteractionMatrix::uniform(PairParams::new(25.0, 45.0)))
+        .dt(dt)
+        .lambda(lambda)
+        .seed(seed)
+        .fill(s, rho)
+        .body_force(BodyForce::ReversePoiseuille(Vector::new(F, 0.0)))
+        .build()?;
+    sim.run((t_develop / dt).round() as u64)?;
+    let mut profile = dpd_rbc::observe::ChannelProfile::new(s, 0.0, 2.0 * h, l, 4.0)?;
+    let steps = (t_sample / dt).round() as u64;
+    let every = ((0.05 / dt).round() as u64).max(1);
+    let t0 = Instant::now();
+    for k in 0..steps {
+        sim.step()?;
+        if k % every == 0 {
+            profile.sample(sim.particles());
+        }
+    }
+    let secs = t0.elapsed().as_secs_f64();
+    let lower = profile.fit_parabola(0.0, h)?.viscosity(rho, F);
+    let upper = profile.fit_parabola(h, 2.0 * h)?.viscosity(rho, F);
+    Ok((
+        0.5 * (lower + upper),
+        0.5 * (lower - upper).abs(),
+        secs / (steps as f64 * dt),
+    ))
+}
+
 fn main() {
     let args = Args::parse(&["quick", "json", "quiet"]);
     let quick = args.flag("quick");
@@ -125,7 +174,7 @@ fn main() {
     let dts_len = 8;
     let ns_len = if quick { 4 } else { 5 };
     let sub_len = if quick { 5 } else { 9 };
-    let planned = 2 * dts_len + 2 + 2 * ns_len + 1 + sub_len;
+    let planned = 4 * dts_len + 4 + 2 * ns_len + 1 + sub_len;
     let done = std::cell::Cell::new(0usize);
     let bar = std::cell::RefCell::new(common::Progress::new(
         "measurements",
@@ -204,7 +253,72 @@ fn main() {
         }
     }
 
+    // --- dt x lambda: viscosity ----------------------------------------------------------------
+    let (t_develop, t_sample) = if quick { (10.0, 20.0) } else { (20.0, 80.0) };
+    let mut eta_ref = None;
+    for lambda in [0.5, 0.65] {
+        for &dt in &dts {
+            let mut push = |error: f64, stat: Option<f64>, spt: f64, status: &str| {
+                rows.push(Row {
+                    knob: "dt".into(),
+                    value: dt,
+                    lambda: Some(lambda),
+                    error_metric: "(eta - eta_ref) / eta_ref".into(),
+                    error,
+                    error_stat: stat,
+                    seconds_per_time_unit: spt,
+                    status: status.into(),
+                })
+            };
+            match reverse_poiseuille_viscosity(6.0, dt, lambda, seed, t_develop, t_sample) {
+                Ok((eta, se, spt)) => {
+                    let reference = *eta_ref.get_or_insert(eta);
+                    log(format!(
+                        "dt {dt} lambda {lambda}: viscosity {eta:.4} +- {se:.4} (reference {reference:.4}), {spt:.3} s per t_DPD"
+                    ));
+                    push(
+                        (eta - reference) / reference,
+                        Some(se / reference),
+                        spt,
+                        "ok",
+                    );
+                }
+                Err(Error::InvalidParameter { reason, .. }) => {
+                    log(format!(
+                        "dt {dt} lambda {lambda}: viscosity run refused ({reason})"
+                    ));
+                    push(f64::NAN, None, f64::NAN, "refused");
+                }
+                Err(e) => {
+                    log(format!("dt {dt} lambda {lambda}: viscosity run {e}"));
+                    push(f64::NAN, None, f64::NAN, "unstable");
+                }
+            }
+        }
+    }
+
     // --- fluid density ------------------------------------------------------------------------
+    for rho in [3.0, 6.0] {
+        match reverse_poiseuille_viscosity(rho, 0.01, 0.5, seed, t_develop, t_sample) {
+            Ok((eta, se, spt)) => {
+                let kinetic = dpd_rbc::dpd::kinetic_viscosity_2d(1.0, 45.0, rho, 1.0);
+                log(format!(
+                    "density {rho}: viscosity {eta:.4} +- {se:.4} (kinetic theory {kinetic:.4}), {spt:.3} s per t_DPD"
+                ));
+                rows.push(Row {
+                    knob: "density".into(),
+                    value: rho,
+                    lambda: Some(0.5),
+                    error_metric: "(eta - eta_kinetic) / eta_kinetic".into(),
+                    error: (eta - kinetic) / kinetic,
+                    error_stat: Some(se / kinetic),
+                    seconds_per_time_unit: spt,
+                    status: "ok".into(),
+                });
+            }
+            Err(e) => fail(e),
+        }
+    }
     for rho in [3.0, 6.0] {
         match fluid(rho, 0.01, 0.5, size, seed).and_then(|mut s| run_fluid(&mut s, t_eq, t_run)) {
             Ok(r) => {

@@ -9,6 +9,8 @@
 //!     [--quiet]
 //! ```
 //!
+//! `--travel` defaults to 40 um for the centred cell and to 120 um with an `--offset`.
+//!
 //! Lengths in um (r_c = 1 um), velocities in mm/s (t_DPD = 1 ms). Writes, under DIR (default
 //! `out/parachute/`): one CSV of bead coordinates per snapshot (`membrane_travel_XX.Xum.csv`,
 //! `x,y` in um in the channel frame, unwrapped along x), `series.csv` (time series of the cell's
@@ -40,7 +42,11 @@ fn main() {
         },
         ..defaults
     };
-    let travel_target: f64 = args.get("travel", 40.0);
+    // 40 um for the centred cell (the paper's Figure 3 develops within 30 um); an off-centre
+    // start first migrates back, and becomes a parachute only at ~100 um (docs/validation.md),
+    // so its default is 120 um.
+    let travel_target: f64 =
+        args.get("travel", if scene.offset == 0.0 { 40.0 } else { 120.0 });
     let args_clearance: f64 = args.get("clearance", 0.3);
     let snapshot_every: f64 = args.get("snapshot-every", 5.0);
     let json = args.flag("json");
