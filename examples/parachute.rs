@@ -45,8 +45,7 @@ fn main() {
     // 40 um for the centred cell (the paper's Figure 3 develops within 30 um); an off-centre
     // start first migrates back, and becomes a parachute only at ~100 um (docs/validation.md),
     // so its default is 120 um.
-    let travel_target: f64 =
-        args.get("travel", if scene.offset == 0.0 { 40.0 } else { 120.0 });
+    let travel_target: f64 = args.get("travel", if scene.offset == 0.0 { 40.0 } else { 120.0 });
     let args_clearance: f64 = args.get("clearance", 0.3);
     let snapshot_every: f64 = args.get("snapshot-every", 5.0);
     let json = args.flag("json");

@@ -112,7 +112,15 @@ pub fn svg_plot(
     ylabel: &str,
     series: &[Series<'_>],
 ) {
-    let (w, h, ml, mr, mt, mb) = (640.0, 420.0, 70.0, 20.0, 40.0, 55.0);
+    // The legend sits in its own column right of the axes, as wide as the longest name.
+    let legend = series
+        .iter()
+        .map(|s| s.name.chars().count())
+        .max()
+        .unwrap_or(0) as f64
+        * 6.8
+        + 30.0;
+    let (w, h, ml, mr, mt, mb) = (640.0 + legend, 420.0, 70.0, 20.0 + legend, 40.0, 55.0);
     let all = series.iter().flat_map(|s| s.points.iter());
     let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
     for &(x, y) in all {
@@ -134,7 +142,8 @@ pub fn svg_plot(
     let sx = |x: f64| ml + (x - x0) / (x1 - x0) * (w - ml - mr);
     let sy = |y: f64| h - mb - (y - y0) / (y1 - y0) * (h - mt - mb);
     let colors = [
-        "#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b",
+        "#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f",
+        "#bcbd22", "#17becf", "#000000", "#aec7e8",
     ];
     let mut s = format!(
         "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" font-family=\"sans-serif\" font-size=\"12\">\n\
@@ -203,9 +212,9 @@ pub fn svg_plot(
         }
         s += &format!(
             "<rect x=\"{}\" y=\"{}\" width=\"12\" height=\"4\" fill=\"{c}\"/><text x=\"{}\" y=\"{}\">{}</text>\n",
-            w - mr - 170.0,
+            w - mr + 15.0,
             mt + 8.0 + 16.0 * k as f64,
-            w - mr - 152.0,
+            w - mr + 33.0,
             mt + 13.0 + 16.0 * k as f64,
             ser.name
         );
