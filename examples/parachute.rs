@@ -134,6 +134,24 @@ fn main() {
             established = Some(s.centroid.x - x0);
         }
     }
+    // Share of the samples classified `parachute` in consecutive 40 um windows of travel: near
+    // the parachute-slipper boundary the class alternates, and one end snapshot says little.
+    let window = 40.0;
+    // Whole windows; a remainder (the run overshoots its target by one check) joins the last.
+    let windows = (travel / window).floor().max(1.0) as usize;
+    let mut counts = vec![(0usize, 0usize); windows];
+    for (_, s) in &series {
+        let t = s.centroid.x - x0;
+        let w = ((t / window).floor().max(0.0) as usize).min(windows - 1);
+        counts[w].1 += 1;
+        if s.shape == dpd_rbc::cells::observe::ShapeClass::Parachute {
+            counts[w].0 += 1;
+        }
+    }
+    let parachute_fraction: Vec<f64> = counts
+        .iter()
+        .map(|&(p, n)| p as f64 / n.max(1) as f64)
+        .collect();
     write_series(&out.join("series.csv"), &series, x0);
     write_svg(&out.join("parachute.svg"), &snapshots, &scene);
     let stats = sim.barrier_stats();
@@ -152,6 +170,7 @@ fn main() {
         "front_concavity": last.front_concavity,
         "shape": last.shape.name(),
         "parachute_established_at_travel": established,
+        "parachute_fraction_per_40um": parachute_fraction,
         "rear_concavity_plateau": plateau,
         "cell_velocity": last.velocity.x,
         "length": last.extent_x,
@@ -189,6 +208,14 @@ fn main() {
             last.rear_concavity,
             last.front_concavity,
             established.map_or("—".to_string(), |t| format!("{t:.1} um of travel"))
+        );
+        println!(
+            "  share of samples classified parachute per 40 um of travel: {}",
+            parachute_fraction
+                .iter()
+                .map(|f| format!("{f:.2}"))
+                .collect::<Vec<_>>()
+                .join(", ")
         );
         println!(
             "  centroid {:.2} um from the centerline (started at {}), symmetry error {:.3} um",
