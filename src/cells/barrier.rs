@@ -5,7 +5,7 @@
 //! collinearity quadratic of [`sweep_hit`]. A crossing particle's path is reflected off the
 //! segment's motion, `v' = 2 u - v` with `u` the velocity of the segment point it hit, so it
 //! ends the step on its own side. Its velocity changes by an elastic collision with that point
-//! (see [`collision_impulse`]): the relative velocity is reversed with the beads' recoil, the
+//! (`J = 2 mu v_rel` with the reduced mass `mu` of the particle and the hit point): the relative velocity is reversed with the beads' recoil, the
 //! impulse is shared by the segment's two beads in proportion to the hit's position along it
 //! (`1 - s`, `s`), and both total momentum and kinetic energy are conserved.
 //!
