@@ -4,10 +4,11 @@
 //! positions, fluid particles likewise), so a crossing is the first root in `[0, 1]` of the
 //! collinearity quadratic of [`sweep_hit`]. A crossing particle's path is reflected off the
 //! segment's motion, `v' = 2 u - v` with `u` the velocity of the segment point it hit, so it
-//! ends the step on its own side. Its velocity changes by an elastic collision with that point
-//! (`J = 2 mu v_rel` with the reduced mass `mu` of the particle and the hit point): the relative velocity is reversed with the beads' recoil, the
-//! impulse is shared by the segment's two beads in proportion to the hit's position along it
-//! (`1 - s`, `s`), and both total momentum and kinetic energy are conserved.
+//! ends the step on its own side. Its velocity changes by an elastic collision with that point,
+//! an impulse `J = 2 mu v_rel` with `mu` the reduced mass of the particle and the hit point: the
+//! relative velocity is reversed with the beads' recoil, the impulse is shared by the segment's
+//! two beads in proportion to the hit's position along it (`1 - s`, `s`), and both total
+//! momentum and kinetic energy are conserved.
 //!
 //! Then an independent check runs: every particle near the cell is tested by point in polygon
 //! against the new membrane, cytosol of the cell must be inside and every other fluid particle
