@@ -3,8 +3,8 @@
 //! ```text
 //! cargo run --release --example shear -- [--shear-rate G] [--viscosity-ratio R]
 //!     [--reduced-area NU] [--strains S] [--orientation DEG] [--height H] [--length L]
-//!     [--dt DT] [--seed S] [--sweep [--rates G1,G2,..] [--ratios R1,R2,..]] [--out DIR]
-//!     [--json] [--quiet]
+//!     [--dt DT] [--membrane-fluid-gamma G] [--seed S]
+//!     [--sweep [--rates G1,G2,..] [--ratios R1,R2,..]] [--threads N] [--out DIR] [--json] [--quiet]
 //! ```
 //!
 //! Units: r_c = 1 um, t_DPD = 1 ms (a shear rate of 0.1 is 100 / s). A single run prints the
@@ -88,6 +88,9 @@ fn run(scene: &ShearCell, strains: f64, quiet: bool) -> RunResult {
 
 fn main() {
     let args = Args::parse(&["json", "quiet", "sweep"]);
+    if let Some(threads) = args.maybe::<usize>("threads") {
+        dpd_rbc::parallel::set_thread_count(threads).unwrap_or_else(|e| fail(e));
+    }
     let d = ShearCell::default();
     let scene = ShearCell {
         shear_rate: args.get("shear-rate", d.shear_rate),
@@ -99,6 +102,7 @@ fn main() {
         height: args.get("height", d.height),
         length: args.get("length", d.length),
         dt: args.get("dt", d.dt),
+        membrane_fluid_gamma: args.get("membrane-fluid-gamma", d.membrane_fluid_gamma),
         seed: args.get("seed", d.seed),
         ..d
     };
@@ -149,8 +153,13 @@ fn main() {
         "membrane_revolutions": s.membrane_revolutions,
         "shear_rate": scene.shear_rate,
         "measured_shear_rate": r.measured_shear_rate,
-        "tank_treading_over_shear": s.tank_treading_frequency / r.measured_shear_rate,
+        "tank_treading_over_shear": s.tank_treading_frequency / scene.shear_rate,
+        "tank_treading_over_measured_shear": s.tank_treading_frequency / r.measured_shear_rate,
+        "tumbling_over_shear": s.tumbling_frequency / scene.shear_rate,
+        "axis_turn_rad": s.axis_turn_rad,
         "viscosity_ratio": scene.viscosity_ratio,
+        "membrane_fluid_gamma": scene.membrane_fluid_gamma,
+        "seed": scene.seed,
         "reduced_area": scene.reduced_area,
         "strains": strains,
         "barrier_leaks": r.leaks,
@@ -171,7 +180,7 @@ fn main() {
             s.inclination_deg,
             s.inclination_swing_deg,
             s.tank_treading_frequency,
-            s.tank_treading_frequency / r.measured_shear_rate,
+            s.tank_treading_frequency / scene.shear_rate,
             s.tumbling_frequency
         );
         println!(
@@ -194,7 +203,7 @@ fn run_sweep(
     let (rates, ratios) = (rates.to_vec(), ratios.to_vec());
     let mut rows = Vec::new();
     let mut csv = String::from(
-        "shear_rate,viscosity_ratio,measured_shear_rate,regime,inclination_deg,inclination_swing_deg,tank_treading_frequency,tumbling_frequency,deformation_index\n",
+        "shear_rate,viscosity_ratio,measured_shear_rate,regime,inclination_deg,inclination_swing_deg,tank_treading_frequency,tumbling_frequency,deformation_index,membrane_revolutions,axis_turn_rad\n",
     );
     for &g in &rates {
         for &r in &ratios {
@@ -206,14 +215,16 @@ fn run_sweep(
             let res = run(&scene, strains, true);
             let s = res.summary;
             csv += &format!(
-                "{g},{r},{},{},{},{},{},{},{}\n",
+                "{g},{r},{},{},{},{},{},{},{},{},{}\n",
                 res.measured_shear_rate,
                 s.regime.name(),
                 s.inclination_deg,
                 s.inclination_swing_deg,
                 s.tank_treading_frequency,
                 s.tumbling_frequency,
-                s.deformation_index
+                s.deformation_index,
+                s.membrane_revolutions,
+                s.axis_turn_rad
             );
             if !json {
                 eprintln!(
@@ -239,6 +250,8 @@ fn run_sweep(
                     "tank_treading_frequency": s.tank_treading_frequency,
                     "tumbling_frequency": s.tumbling_frequency,
                     "deformation_index": s.deformation_index,
+                    "membrane_revolutions": s.membrane_revolutions,
+                    "axis_turn_rad": s.axis_turn_rad,
                 })
             })
             .collect();

@@ -203,10 +203,18 @@ pub struct ShearCell {
     pub beads: usize,
     /// Membrane moduli.
     pub membrane: MembraneParams,
+    /// DPD friction between membrane beads and both fluids (default 30, as in [`fluids`]);
+    /// lower values let the fluids slip along the membrane.
+    #[serde(default = "default_membrane_fluid_gamma")]
+    pub membrane_fluid_gamma: Real,
     /// Time step.
     pub dt: Real,
     /// Noise seed.
     pub seed: u64,
+}
+
+fn default_membrane_fluid_gamma() -> Real {
+    30.0
 }
 
 impl Default for ShearCell {
@@ -224,6 +232,7 @@ impl Default for ShearCell {
             gamma: 45.0,
             beads: 80,
             membrane: MembraneParams::paper(),
+            membrane_fluid_gamma: default_membrane_fluid_gamma(),
             dt: 0.01,
             seed: 1,
         }
@@ -243,8 +252,15 @@ impl ShearCell {
 
     /// Builds the scene (the cell at the centre of the channel) and returns its species.
     pub fn build(&self) -> Result<(Simulation, ChannelSpecies)> {
+        require_positive("membrane_fluid_gamma", self.membrane_fluid_gamma)?;
         let shape = deflated_shape(self.reduced_area, self.beads)?;
         let (species, s, m) = fluids(self.a, self.gamma, self.viscosity_ratio, None)?;
+        let membrane_fluid = PairParams::new(MEMBRANE_FLUID_A, self.membrane_fluid_gamma);
+        let m = m.with(s.membrane, s.plasma, membrane_fluid).with(
+            s.membrane,
+            s.cytosol,
+            membrane_fluid,
+        );
         let t = self.wall_thickness;
         let u = self.wall_speed();
         if !u.is_finite() {
