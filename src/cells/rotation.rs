@@ -18,6 +18,9 @@
 //! and the inclination's peak-to-peak swing stayed within 20 degrees (`Swinging` if it swung
 //! more);
 //! otherwise `Other`.
+//!
+//! [`KellerSkalak2d`] is the reference the measurements are compared with: the 2-D analogue of
+//! Keller & Skalak (1982) for a fixed elliptical cell with a fluid membrane.
 
 use serde::{Deserialize, Serialize};
 
@@ -195,5 +198,121 @@ impl RotationTracker {
             membrane_revolutions: revolutions.abs(),
             axis_turn_rad: axis_turn,
         }
+    }
+}
+
+/// The 2-D Keller–Skalak reference: a cell held to a fixed ellipse with an inviscid fluid
+/// membrane (tank-treading field `omega (-a/b y, b/a x)` in the body frame), filled with a fluid
+/// `viscosity_ratio` times as viscous as the one outside, in unbounded simple shear.
+///
+/// Torque balance and the energy balance (work of the outer fluid on the membrane = dissipation
+/// inside) with the 2-D exterior resistances of an ellipse with semi-axes `a >= b`, per unit
+/// length and viscosity, `2 pi [[a^2 + b^2, a^2 - b^2], [a^2 - b^2, (a + b)^2]]` for the
+/// (rotation, off-axis strain) pair (checked with a boundary-integral solution), give
+///
+/// ```text
+/// d theta / dt = -(shear / 2) (1 - B cos 2 theta),
+/// B = (1/g - g) / F + g,   g = (a^2 - b^2) / (a^2 + b^2),   F = 1 + (lambda - 1) (a^2 + b^2) / (a + b)^2
+/// ```
+///
+/// The cell tank-treads at `cos 2 theta = 1 / B` when `B >= 1`, that is below
+/// `lambda_c = 1 + (a + b) / (a - b) = 1 + 1 / D` (`D` the deformation index), and tumbles at
+/// `f = shear sqrt(1 - B^2) / (2 pi)` above it. `lambda -> infinity` is Jeffery's rigid
+/// ellipse; `D -> 0` the circle turning with the vorticity (`f_tt = shear / (4 pi)`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct KellerSkalak2d {
+    /// Deformation index `(a - b) / (a + b)` of the ellipse.
+    pub deformation_index: Real,
+    /// Inside / outside viscosity ratio.
+    pub viscosity_ratio: Real,
+    /// Critical viscosity ratio `1 + 1 / D`.
+    pub critical_viscosity_ratio: Real,
+    /// Steady inclination (degrees) when tank-treading, else `None`.
+    pub inclination_deg: Option<Real>,
+    /// Membrane revolutions per unit time over the shear rate when tank-treading, else 0.
+    pub tank_treading_over_shear: Real,
+    /// Flips (axis turns by `pi`) per unit time over the shear rate when tumbling, else 0.
+    pub tumbling_over_shear: Real,
+}
+
+impl KellerSkalak2d {
+    /// The reference for deformation index `d` in `(0, 1)` and viscosity ratio `lambda > 0`.
+    pub fn new(d: Real, lambda: Real) -> Result<Self> {
+        if !(d > 0.0 && d < 1.0) {
+            return Err(crate::error::Error::invalid(
+                "deformation_index",
+                d,
+                "must lie in (0, 1)",
+            ));
+        }
+        crate::error::require_positive("viscosity_ratio", lambda)?;
+        let r = (1.0 - d) / (1.0 + d);
+        let g = (1.0 - r * r) / (1.0 + r * r);
+        let f = 1.0 + (lambda - 1.0) * (1.0 + r * r) / ((1.0 + r) * (1.0 + r));
+        let b = (1.0 / g - g) / f + g;
+        let q = 0.5 * (1.0 / r - r);
+        let tau = std::f64::consts::TAU;
+        let (inclination_deg, tt, tu) = if b >= 1.0 {
+            let c = 1.0 / b;
+            (
+                Some((0.5 * c.acos()).to_degrees()),
+                0.5 * c / (q * f) / tau,
+                0.0,
+            )
+        } else {
+            (None, 0.0, (1.0 - b * b).sqrt() / tau)
+        };
+        Ok(Self {
+            deformation_index: d,
+            viscosity_ratio: lambda,
+            critical_viscosity_ratio: 1.0 + 1.0 / d,
+            inclination_deg,
+            tank_treading_over_shear: tt,
+            tumbling_over_shear: tu,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    #[test]
+    fn keller_skalak_2d_limits() {
+        // Nearly a circle, equal viscosities: 45 degrees, the membrane turns with the vorticity.
+        let k = KellerSkalak2d::new(1e-4, 1.0).unwrap();
+        assert!((k.inclination_deg.unwrap() - 45.0).abs() < 0.01, "{k:?}");
+        assert!(
+            (k.tank_treading_over_shear - 1.0 / (4.0 * PI)).abs() < 1e-6,
+            "{k:?}"
+        );
+        // The threshold sits at 1 + 1/D: just below it tank-treads, just above it tumbles.
+        let d = 0.49;
+        let lc = 1.0 + 1.0 / d;
+        assert!(
+            KellerSkalak2d::new(d, lc * 0.999)
+                .unwrap()
+                .inclination_deg
+                .is_some()
+        );
+        let above = KellerSkalak2d::new(d, lc * 1.001).unwrap();
+        assert!(above.inclination_deg.is_none() && above.tumbling_over_shear > 0.0);
+        // A very viscous inside is Jeffery's rigid ellipse: shear / (pi (r + 1/r)).
+        let r = (1.0 - d) / (1.0 + d);
+        let jeffery = 1.0 / (PI * (r + 1.0 / r));
+        let rigid = KellerSkalak2d::new(d, 1e9).unwrap();
+        assert!(
+            (rigid.tumbling_over_shear - jeffery).abs() < 1e-6,
+            "{rigid:?}"
+        );
+        // At lambda = 1: cos 2 theta = g and f_tt = shear 2r / (1 + r^2) / (4 pi).
+        let one = KellerSkalak2d::new(d, 1.0).unwrap();
+        let g = (1.0 - r * r) / (1.0 + r * r);
+        assert!((one.inclination_deg.unwrap() - (0.5 * g.acos()).to_degrees()).abs() < 1e-9);
+        let ftt = 2.0 * r / (1.0 + r * r) / (4.0 * PI);
+        assert!((one.tank_treading_over_shear - ftt).abs() < 1e-12);
+        assert!(KellerSkalak2d::new(0.0, 1.0).is_err());
+        assert!(KellerSkalak2d::new(0.5, 0.0).is_err());
     }
 }
