@@ -207,6 +207,11 @@ pub struct ShearCell {
     /// lower values let the fluids slip along the membrane.
     #[serde(default = "default_membrane_fluid_gamma")]
     pub membrane_fluid_gamma: Real,
+    /// DPD friction between membrane beads and the cytosol alone, if it should differ from
+    /// `membrane_fluid_gamma` (the cytosol's own friction is `R gamma`, so with the default the
+    /// membrane grips a viscous cytosol far less than the cytosol grips itself).
+    #[serde(default)]
+    pub membrane_cytosol_gamma: Option<Real>,
     /// Time step.
     pub dt: Real,
     /// Noise seed.
@@ -233,6 +238,7 @@ impl Default for ShearCell {
             beads: 80,
             membrane: MembraneParams::paper(),
             membrane_fluid_gamma: default_membrane_fluid_gamma(),
+            membrane_cytosol_gamma: None,
             dt: 0.01,
             seed: 1,
         }
@@ -253,13 +259,18 @@ impl ShearCell {
     /// Builds the scene (the cell at the centre of the channel) and returns its species.
     pub fn build(&self) -> Result<(Simulation, ChannelSpecies)> {
         require_positive("membrane_fluid_gamma", self.membrane_fluid_gamma)?;
+        let membrane_cytosol_gamma = match self.membrane_cytosol_gamma {
+            Some(g) => require_positive("membrane_cytosol_gamma", g)?,
+            None => self.membrane_fluid_gamma,
+        };
         let shape = deflated_shape(self.reduced_area, self.beads)?;
         let (species, s, m) = fluids(self.a, self.gamma, self.viscosity_ratio, None)?;
         let membrane_fluid = PairParams::new(MEMBRANE_FLUID_A, self.membrane_fluid_gamma);
+        let membrane_cytosol = PairParams::new(MEMBRANE_FLUID_A, membrane_cytosol_gamma);
         let m = m.with(s.membrane, s.plasma, membrane_fluid).with(
             s.membrane,
             s.cytosol,
-            membrane_fluid,
+            membrane_cytosol,
         );
         let t = self.wall_thickness;
         let u = self.wall_speed();
