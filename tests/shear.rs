@@ -1,11 +1,11 @@
 //! A cell in shear flow between moving walls.
 
-use dpd_rbc::cells::rotation::RotationTracker;
+use dpd_rbc::cells::rotation::{Regime, RotationTracker};
 use dpd_rbc::observe::ChannelProfile;
 use dpd_rbc::scenes::ShearCell;
 
-/// Runs `strains` of shear and returns (tracker summary over the second half, measured shear
-/// rate of the plasma away from the walls).
+/// Runs `strains` of shear and returns (tracker summary after the first 30 % of the run, measured
+/// shear rate of the plasma away from the walls, barrier leaks).
 fn tank_tread(
     scene: &ShearCell,
     strains: f64,
@@ -32,8 +32,16 @@ fn tank_tread(
 /// A nearly circular cell (reduced area 0.95) tank-treads with its membrane turning at about
 /// half the local shear rate: frequency gamma_dot / (4 pi) for a circle in unbounded shear (the
 /// membrane co-rotates with the fluid's vorticity; Keller & Skalak 1982 in the circular limit).
-/// The channel confines the cell (diameter 6 in a 12 high channel) and the cell is not quite
-/// round, so the bound is 25 %. The shear rate is the measured slope of the plasma profile.
+///
+/// The shear rate is the measured slope of the plasma profile over the channel minus 1 um at
+/// each wall. The walls no longer slip (a cell-free Couette channel of this size reaches 0.99 of
+/// 2U/H), so the slope's shortfall against the nominal 0.4 (measured 0.285) is the cell's own
+/// disturbance: a 6 um cell in a 16 um periodic channel is a row of cells (area fraction 0.15)
+/// that shears less than the fluid near the walls. Measured (20 strains, docs/validation.md):
+/// f_tt = 0.0230, 2 % above measured / (4 pi) but 28 % below nominal / (4 pi); the 2-D
+/// Keller-Skalak value for the cell's own deformation (D = 0.25, the shear stretches it) is
+/// 0.88 of the circle's, so 0.82 of that. Asserted: tank-treading over the last 70 % of the
+/// run, f_tt within 25 % of measured / (4 pi), no tumbling, no leaks.
 #[test]
 fn nearly_circular_cell_tank_treads_at_a_quarter_of_the_shear_over_pi() {
     let scene = ShearCell {
@@ -43,7 +51,7 @@ fn nearly_circular_cell_tank_treads_at_a_quarter_of_the_shear_over_pi() {
         reduced_area: 0.95,
         ..ShearCell::default()
     };
-    let (s, measured, leaks) = tank_tread(&scene, 6.0);
+    let (s, measured, leaks) = tank_tread(&scene, 20.0);
     let expected = measured / (4.0 * std::f64::consts::PI);
     eprintln!("{s:?}, measured shear {measured}, expected f_tt {expected}");
     assert_eq!(leaks, 0);
@@ -52,5 +60,37 @@ fn nearly_circular_cell_tank_treads_at_a_quarter_of_the_shear_over_pi() {
         "f_tt = {}, gamma_dot / 4 pi = {expected}",
         s.tank_treading_frequency
     );
+    assert_eq!(s.regime, Regime::TankTreading, "{s:?}");
     assert!(s.tumbling_frequency == 0.0, "{s:?}");
+}
+
+/// A scene written before the membrane-fluid frictions were fields gets the old values (30 for
+/// plasma and cytosol), and a non-positive friction is refused before any work is done.
+#[test]
+fn membrane_fluid_friction_defaults_to_30_and_must_be_positive() {
+    let mut json = serde_json::to_value(ShearCell::default()).unwrap();
+    let fields = json.as_object_mut().unwrap();
+    fields.remove("membrane_fluid_gamma");
+    fields.remove("membrane_cytosol_gamma");
+    let scene: ShearCell = serde_json::from_value(json).unwrap();
+    assert_eq!(scene.membrane_fluid_gamma, 30.0);
+    assert_eq!(scene.membrane_cytosol_gamma, None);
+    let no_friction = ShearCell {
+        membrane_fluid_gamma: 0.0,
+        ..ShearCell::default()
+    };
+    let negative_cytosol = ShearCell {
+        membrane_cytosol_gamma: Some(-1.0),
+        ..ShearCell::default()
+    };
+    for (bad, name) in [
+        (no_friction, "membrane_fluid_gamma"),
+        (negative_cytosol, "membrane_cytosol_gamma"),
+    ] {
+        let Err(err) = bad.build() else {
+            panic!("{name}: must be refused");
+        };
+        let err = err.to_string();
+        assert!(err.contains(name), "{err}");
+    }
 }
