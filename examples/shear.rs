@@ -9,7 +9,8 @@
 //!
 //! Units: r_c = 1 um, t_DPD = 1 ms (a shear rate of 0.1 is 100 / s). A single run prints the
 //! regime, the mean inclination of the long axis, the tank-treading and tumbling frequencies and
-//! the deformation index, measured over the second half of the run, and writes membrane
+//! the deformation index, measured over the second half of the run, with the 2-D Keller–Skalak
+//! reference for the measured deformation (`cells::rotation::KellerSkalak2d`), and writes membrane
 //! snapshots (`membrane_strain_XX.csv`), the time series (`series.csv`) and a strip of shapes
 //! (`shapes.svg`) under DIR (default `out/shear/`). `--sweep` runs shear rates 0.05–0.4 and
 //! viscosity ratios 1–10 and writes `sweep.csv` and a phase diagram `phase_diagram.svg`.
@@ -20,7 +21,7 @@ use std::io::Write;
 use std::path::Path;
 
 use common::{Args, Progress, fail};
-use dpd_rbc::cells::rotation::{RotationSummary, RotationTracker};
+use dpd_rbc::cells::rotation::{KellerSkalak2d, RotationSummary, RotationTracker};
 use dpd_rbc::observe::ChannelProfile;
 use dpd_rbc::scenes::ShearCell;
 
@@ -158,6 +159,7 @@ fn main() {
         "tank_treading_over_measured_shear": s.tank_treading_frequency / r.measured_shear_rate,
         "tumbling_over_shear": s.tumbling_frequency / scene.shear_rate,
         "axis_turn_rad": s.axis_turn_rad,
+        "keller_skalak_2d": keller_skalak(&s, scene.viscosity_ratio),
         "viscosity_ratio": scene.viscosity_ratio,
         "membrane_fluid_gamma": scene.membrane_fluid_gamma,
         "membrane_cytosol_gamma": scene.membrane_cytosol_gamma,
@@ -185,6 +187,20 @@ fn main() {
             s.tank_treading_frequency / scene.shear_rate,
             s.tumbling_frequency
         );
+        if let Ok(k) = KellerSkalak2d::new(s.deformation_index, scene.viscosity_ratio) {
+            println!(
+                "  2-D Keller-Skalak for D {:.3}: lambda_c {:.2}, {}",
+                k.deformation_index,
+                k.critical_viscosity_ratio,
+                match k.inclination_deg {
+                    Some(th) => format!(
+                        "tank-treading at {th:.1} deg, {:.4} x shear",
+                        k.tank_treading_over_shear
+                    ),
+                    None => format!("tumbling at {:.4} x shear", k.tumbling_over_shear),
+                }
+            );
+        }
         println!(
             "  deformation index {:.3}; {:.1} s wall; results in {}",
             s.deformation_index,
@@ -263,6 +279,14 @@ fn run_sweep(
         );
     } else {
         println!("sweep written to {}", out.display());
+    }
+}
+
+/// The 2-D Keller–Skalak reference for the measured mean deformation and the nominal ratio.
+fn keller_skalak(s: &RotationSummary, ratio: f64) -> serde_json::Value {
+    match KellerSkalak2d::new(s.deformation_index, ratio) {
+        Ok(k) => serde_json::to_value(k).unwrap_or(serde_json::Value::Null),
+        Err(_) => serde_json::Value::Null,
     }
 }
 

@@ -21,7 +21,10 @@
 //! cytosol with a weak repulsion `a =` [`MEMBRANE_FLUID_A`] and `gamma = 30`. The barrier, not the
 //! repulsion, keeps the fluids apart; the repulsion only stops fluid piling up on the membrane,
 //! and being weak it leaves the pressures inside and outside nearly balanced (the area grows by
-//! a few per cent, docs/validation.md). The friction gives no slip. Beads do not interact with each other through DPD; their
+//! a few per cent, docs/validation.md). At equal viscosities the friction is not limiting
+//! (halving it leaves tank-treading unchanged); a cytosol `R` times as viscous grips the beads
+//! with the same 30 and slides along the membrane, which raises the tumbling threshold about fourfold
+//! ([`ShearCell::membrane_cytosol_gamma`], docs/validation.md, "The cell in shear flow"). Beads do not interact with each other through DPD; their
 //! own energy holds the membrane together.
 
 use serde::{Deserialize, Serialize};
