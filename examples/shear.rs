@@ -3,13 +3,14 @@
 //! ```text
 //! cargo run --release --example shear -- [--shear-rate G] [--viscosity-ratio R]
 //!     [--reduced-area NU] [--strains S] [--orientation DEG] [--height H] [--length L]
-//!     [--dt DT] [--seed S] [--sweep [--rates G1,G2,..] [--ratios R1,R2,..]] [--out DIR]
-//!     [--json] [--quiet]
+//!     [--dt DT] [--membrane-fluid-gamma G] [--membrane-cytosol-gamma G] [--seed S]
+//!     [--sweep [--rates G1,G2,..] [--ratios R1,R2,..]] [--threads N] [--out DIR] [--json] [--quiet]
 //! ```
 //!
 //! Units: r_c = 1 um, t_DPD = 1 ms (a shear rate of 0.1 is 100 / s). A single run prints the
 //! regime, the mean inclination of the long axis, the tank-treading and tumbling frequencies and
-//! the deformation index, measured over the second half of the run, and writes membrane
+//! the deformation index, measured over the second half of the run, with the 2-D Keller–Skalak
+//! reference for the measured deformation (`cells::rotation::KellerSkalak2d`), and writes membrane
 //! snapshots (`membrane_strain_XX.csv`), the time series (`series.csv`) and a strip of shapes
 //! (`shapes.svg`) under DIR (default `out/shear/`). `--sweep` runs shear rates 0.05–0.4 and
 //! viscosity ratios 1–10 and writes `sweep.csv` and a phase diagram `phase_diagram.svg`.
@@ -20,7 +21,7 @@ use std::io::Write;
 use std::path::Path;
 
 use common::{Args, Progress, fail};
-use dpd_rbc::cells::rotation::{RotationSummary, RotationTracker};
+use dpd_rbc::cells::rotation::{KellerSkalak2d, RotationSummary, RotationTracker};
 use dpd_rbc::observe::ChannelProfile;
 use dpd_rbc::scenes::ShearCell;
 
@@ -88,6 +89,9 @@ fn run(scene: &ShearCell, strains: f64, quiet: bool) -> RunResult {
 
 fn main() {
     let args = Args::parse(&["json", "quiet", "sweep"]);
+    if let Some(threads) = args.maybe::<usize>("threads") {
+        dpd_rbc::parallel::set_thread_count(threads).unwrap_or_else(|e| fail(e));
+    }
     let d = ShearCell::default();
     let scene = ShearCell {
         shear_rate: args.get("shear-rate", d.shear_rate),
@@ -99,6 +103,8 @@ fn main() {
         height: args.get("height", d.height),
         length: args.get("length", d.length),
         dt: args.get("dt", d.dt),
+        membrane_fluid_gamma: args.get("membrane-fluid-gamma", d.membrane_fluid_gamma),
+        membrane_cytosol_gamma: args.maybe("membrane-cytosol-gamma"),
         seed: args.get("seed", d.seed),
         ..d
     };
@@ -149,8 +155,15 @@ fn main() {
         "membrane_revolutions": s.membrane_revolutions,
         "shear_rate": scene.shear_rate,
         "measured_shear_rate": r.measured_shear_rate,
-        "tank_treading_over_shear": s.tank_treading_frequency / r.measured_shear_rate,
+        "tank_treading_over_shear": s.tank_treading_frequency / scene.shear_rate,
+        "tank_treading_over_measured_shear": s.tank_treading_frequency / r.measured_shear_rate,
+        "tumbling_over_shear": s.tumbling_frequency / scene.shear_rate,
+        "axis_turn_rad": s.axis_turn_rad,
+        "keller_skalak_2d": keller_skalak(&s, scene.viscosity_ratio),
         "viscosity_ratio": scene.viscosity_ratio,
+        "membrane_fluid_gamma": scene.membrane_fluid_gamma,
+        "membrane_cytosol_gamma": scene.membrane_cytosol_gamma,
+        "seed": scene.seed,
         "reduced_area": scene.reduced_area,
         "strains": strains,
         "barrier_leaks": r.leaks,
@@ -171,9 +184,23 @@ fn main() {
             s.inclination_deg,
             s.inclination_swing_deg,
             s.tank_treading_frequency,
-            s.tank_treading_frequency / r.measured_shear_rate,
+            s.tank_treading_frequency / scene.shear_rate,
             s.tumbling_frequency
         );
+        if let Ok(k) = KellerSkalak2d::new(s.deformation_index, scene.viscosity_ratio) {
+            println!(
+                "  2-D Keller-Skalak for D {:.3}: lambda_c {:.2}, {}",
+                k.deformation_index,
+                k.critical_viscosity_ratio,
+                match k.inclination_deg {
+                    Some(th) => format!(
+                        "tank-treading at {th:.1} deg, {:.4} x shear",
+                        k.tank_treading_over_shear
+                    ),
+                    None => format!("tumbling at {:.4} x shear", k.tumbling_over_shear),
+                }
+            );
+        }
         println!(
             "  deformation index {:.3}; {:.1} s wall; results in {}",
             s.deformation_index,
@@ -194,7 +221,7 @@ fn run_sweep(
     let (rates, ratios) = (rates.to_vec(), ratios.to_vec());
     let mut rows = Vec::new();
     let mut csv = String::from(
-        "shear_rate,viscosity_ratio,measured_shear_rate,regime,inclination_deg,inclination_swing_deg,tank_treading_frequency,tumbling_frequency,deformation_index\n",
+        "shear_rate,viscosity_ratio,measured_shear_rate,regime,inclination_deg,inclination_swing_deg,tank_treading_frequency,tumbling_frequency,deformation_index,membrane_revolutions,axis_turn_rad\n",
     );
     for &g in &rates {
         for &r in &ratios {
@@ -206,14 +233,16 @@ fn run_sweep(
             let res = run(&scene, strains, true);
             let s = res.summary;
             csv += &format!(
-                "{g},{r},{},{},{},{},{},{},{}\n",
+                "{g},{r},{},{},{},{},{},{},{},{},{}\n",
                 res.measured_shear_rate,
                 s.regime.name(),
                 s.inclination_deg,
                 s.inclination_swing_deg,
                 s.tank_treading_frequency,
                 s.tumbling_frequency,
-                s.deformation_index
+                s.deformation_index,
+                s.membrane_revolutions,
+                s.axis_turn_rad
             );
             if !json {
                 eprintln!(
@@ -239,6 +268,8 @@ fn run_sweep(
                     "tank_treading_frequency": s.tank_treading_frequency,
                     "tumbling_frequency": s.tumbling_frequency,
                     "deformation_index": s.deformation_index,
+                    "membrane_revolutions": s.membrane_revolutions,
+                    "axis_turn_rad": s.axis_turn_rad,
                 })
             })
             .collect();
@@ -248,6 +279,14 @@ fn run_sweep(
         );
     } else {
         println!("sweep written to {}", out.display());
+    }
+}
+
+/// The 2-D Keller–Skalak reference for the measured mean deformation and the nominal ratio.
+fn keller_skalak(s: &RotationSummary, ratio: f64) -> serde_json::Value {
+    match KellerSkalak2d::new(s.deformation_index, ratio) {
+        Ok(k) => serde_json::to_value(k).unwrap_or(serde_json::Value::Null),
+        Err(_) => serde_json::Value::Null,
     }
 }
 

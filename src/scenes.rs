@@ -21,7 +21,10 @@
 //! cytosol with a weak repulsion `a =` [`MEMBRANE_FLUID_A`] and `gamma = 30`. The barrier, not the
 //! repulsion, keeps the fluids apart; the repulsion only stops fluid piling up on the membrane,
 //! and being weak it leaves the pressures inside and outside nearly balanced (the area grows by
-//! a few per cent, docs/validation.md). The friction gives no slip. Beads do not interact with each other through DPD; their
+//! a few per cent, docs/validation.md). At equal viscosities the friction is not limiting
+//! (halving it leaves tank-treading unchanged); a cytosol `R` times as viscous grips the beads
+//! with the same 30 and slides along the membrane, which raises the tumbling threshold about fourfold
+//! ([`ShearCell::membrane_cytosol_gamma`], docs/validation.md, "The cell in shear flow"). Beads do not interact with each other through DPD; their
 //! own energy holds the membrane together.
 
 use serde::{Deserialize, Serialize};
@@ -203,10 +206,23 @@ pub struct ShearCell {
     pub beads: usize,
     /// Membrane moduli.
     pub membrane: MembraneParams,
+    /// DPD friction between membrane beads and both fluids (default 30, as in [`fluids`]);
+    /// lower values let the fluids slip along the membrane.
+    #[serde(default = "default_membrane_fluid_gamma")]
+    pub membrane_fluid_gamma: Real,
+    /// DPD friction between membrane beads and the cytosol alone, if it should differ from
+    /// `membrane_fluid_gamma` (the cytosol's own friction is `R gamma`, so with the default the
+    /// membrane grips a viscous cytosol far less than the cytosol grips itself).
+    #[serde(default)]
+    pub membrane_cytosol_gamma: Option<Real>,
     /// Time step.
     pub dt: Real,
     /// Noise seed.
     pub seed: u64,
+}
+
+fn default_membrane_fluid_gamma() -> Real {
+    30.0
 }
 
 impl Default for ShearCell {
@@ -224,6 +240,8 @@ impl Default for ShearCell {
             gamma: 45.0,
             beads: 80,
             membrane: MembraneParams::paper(),
+            membrane_fluid_gamma: default_membrane_fluid_gamma(),
+            membrane_cytosol_gamma: None,
             dt: 0.01,
             seed: 1,
         }
@@ -243,8 +261,20 @@ impl ShearCell {
 
     /// Builds the scene (the cell at the centre of the channel) and returns its species.
     pub fn build(&self) -> Result<(Simulation, ChannelSpecies)> {
+        require_positive("membrane_fluid_gamma", self.membrane_fluid_gamma)?;
+        let membrane_cytosol_gamma = match self.membrane_cytosol_gamma {
+            Some(g) => require_positive("membrane_cytosol_gamma", g)?,
+            None => self.membrane_fluid_gamma,
+        };
         let shape = deflated_shape(self.reduced_area, self.beads)?;
         let (species, s, m) = fluids(self.a, self.gamma, self.viscosity_ratio, None)?;
+        let membrane_fluid = PairParams::new(MEMBRANE_FLUID_A, self.membrane_fluid_gamma);
+        let membrane_cytosol = PairParams::new(MEMBRANE_FLUID_A, membrane_cytosol_gamma);
+        let m = m.with(s.membrane, s.plasma, membrane_fluid).with(
+            s.membrane,
+            s.cytosol,
+            membrane_cytosol,
+        );
         let t = self.wall_thickness;
         let u = self.wall_speed();
         if !u.is_finite() {
