@@ -22,10 +22,10 @@
 //! repulsion, keeps the fluids apart; the repulsion only stops fluid piling up on the membrane,
 //! and being weak it leaves the pressures inside and outside nearly balanced (the area grows by
 //! a few per cent, docs/validation.md). At equal viscosities the friction is not limiting
-//! (halving it leaves tank-treading unchanged); a cytosol `R` times as viscous grips the beads
-//! with the same 30 and slides along the membrane, which raises the tumbling threshold about fourfold
-//! ([`ShearCell::membrane_cytosol_gamma`], docs/validation.md, "The cell in shear flow"). Beads do not interact with each other through DPD; their
-//! own energy holds the membrane together.
+//! (halving it leaves tank-treading unchanged), and raising the bead–cytosol friction of a viscous
+//! cytosol to `30 R` ([`ShearCell::membrane_cytosol_gamma`]) leaves the tumbling threshold where
+//! it is (docs/validation.md, "The cell in shear flow"). Beads do not interact with each other
+//! through DPD; their own energy holds the membrane together.
 
 use serde::{Deserialize, Serialize};
 
@@ -211,8 +211,8 @@ pub struct ShearCell {
     #[serde(default = "default_membrane_fluid_gamma")]
     pub membrane_fluid_gamma: Real,
     /// DPD friction between membrane beads and the cytosol alone, if it should differ from
-    /// `membrane_fluid_gamma` (the cytosol's own friction is `R gamma`, so with the default the
-    /// membrane grips a viscous cytosol far less than the cytosol grips itself).
+    /// `membrane_fluid_gamma` (the cytosol's own friction is `R gamma`; `30 R` was tried and did
+    /// not move the tumbling threshold).
     #[serde(default)]
     pub membrane_cytosol_gamma: Option<Real>,
     /// Time step.
