@@ -3,7 +3,7 @@
 //! ```text
 //! cargo run --release --example shear -- [--shear-rate G] [--viscosity-ratio R]
 //!     [--reduced-area NU] [--strains S] [--orientation DEG] [--height H] [--length L]
-//!     [--dt DT] [--membrane-fluid-gamma G] [--membrane-cytosol-gamma G] [--seed S]
+//!     [--dt DT] [--gamma G] [--membrane-fluid-gamma G] [--membrane-cytosol-gamma G] [--seed S]
 //!     [--sweep [--rates G1,G2,..] [--ratios R1,R2,..]] [--threads N] [--out DIR] [--json] [--quiet]
 //! ```
 //!
@@ -103,6 +103,7 @@ fn main() {
         height: args.get("height", d.height),
         length: args.get("length", d.length),
         dt: args.get("dt", d.dt),
+        gamma: args.get("gamma", d.gamma),
         membrane_fluid_gamma: args.get("membrane-fluid-gamma", d.membrane_fluid_gamma),
         membrane_cytosol_gamma: args.maybe("membrane-cytosol-gamma"),
         seed: args.get("seed", d.seed),
