@@ -182,6 +182,38 @@ impl DpdPairForces {
         cells: std::ops::Range<usize>,
         out: &mut HalfOut<'_>,
     ) -> PairSums {
+        match self.uniform {
+            Some(k) => self.half_block_k::<C, D, R, true>(input, list, cells, out, k),
+            None => {
+                let k = PairCoefficients {
+                    a: 0.0,
+                    gamma: 0.0,
+                    sigma: 0.0,
+                };
+                self.half_block_k::<C, D, R, false>(input, list, cells, out, k)
+            }
+        }
+    }
+
+    /// The half traversal of `cells`. `U`: every species pair has the coefficients `uniform`
+    /// (no lookup); otherwise they are looked up per pair.
+    ///
+    /// Per particle `i`, four loops over its partners: pass 1 keeps the indices of the
+    /// candidates within the cutoff (branch-free compaction); the gather recomputes their
+    /// separation (same expression, same bits), `e . v_ij`, `zeta_ij` and the coefficients
+    /// into short arrays; the force loop computes the scalar force of every kept pair from
+    /// those arrays (no gathers, no stores to particles: it vectorises, two pairs per sqrt and
+    /// per division); the scatter adds `+F` to `i` and `-F` to `j` in visiting order. The
+    /// arithmetic of each pair is that of [`pair_scalar`] and every sum is taken in the same
+    /// order as a single loop would, so the result is bit-identical to it.
+    fn half_block_k<const C: bool, const D: bool, const R: bool, const U: bool>(
+        &self,
+        input: &PairInput<'_>,
+        list: &CellList,
+        cells: std::ops::Range<usize>,
+        out: &mut HalfOut<'_>,
+        uniform: PairCoefficients,
+    ) -> PairSums {
         let rc2 = self.cutoff * self.cutoff;
         let inv_rc = 1.0 / self.cutoff;
         let grid = list.grid();
@@ -213,44 +245,89 @@ impl DpdPairForces {
                 let vi = velocity[i];
                 let si = input.species[i];
                 let idi = input.id[i].0;
+                // Pass 1: the indices of the candidates within the cutoff, in visiting order;
+                // `ends[q]` is the count after range `q`.
+                let js = &mut near.j[..];
+                let mut ends = [0usize; 5];
                 let mut n = 0;
                 for (q, &(lo, hi, shift)) in ranges.iter().enumerate() {
                     let lo = if q == 0 { i + 1 } else { lo };
-                    for (j, &pj) in position.iter().enumerate().take(hi).skip(lo) {
+                    for (j, &pj) in position[lo..hi].iter().enumerate() {
                         let dr = (pi - pj) - shift;
                         let r2 = dr.length_squared();
-                        near.j[n] = j as u32;
-                        near.dr[n] = dr;
-                        near.r2[n] = r2;
+                        js[n] = (lo + j) as u32;
                         n += !(r2 >= rc2 || r2 == 0.0) as usize;
                     }
+                    ends[q] = n;
                 }
                 pairs += n as u64;
+                // Gather.
+                let js = &near.j[..n];
+                let dr = &mut near.dr[..n];
+                let r2 = &mut near.r2[..n];
+                let dot = &mut near.dot[..n];
+                let zeta = &mut near.zeta[..n];
+                let ka = &mut near.a[..n];
+                let kg = &mut near.gamma[..n];
+                let ks = &mut near.sigma[..n];
+                let mut from = 0;
+                for (q, &(_, _, shift)) in ranges.iter().enumerate() {
+                    for m in from..ends[q] {
+                        let j = js[m] as usize;
+                        let d = (pi - position[j]) - shift;
+                        dr[m] = d;
+                        r2[m] = d.length_squared();
+                        if D {
+                            dot[m] = d.dot(vi - velocity[j]);
+                        }
+                        if R {
+                            zeta[m] = input.noise.zeta(idi, input.id[j].0);
+                        }
+                        if !U {
+                            let k = self.table.get(si, input.species[j]);
+                            ka[m] = k.a;
+                            kg[m] = k.gamma;
+                            ks[m] = k.sigma;
+                        }
+                    }
+                    from = ends[q];
+                }
+                // Forces.
+                let coef = &mut near.coef[..n];
+                let vc = &mut near.vc[..n];
+                let vt = &mut near.vt[..n];
+                for m in 0..n {
+                    let k = if U {
+                        uniform
+                    } else {
+                        PairCoefficients {
+                            a: ka[m],
+                            gamma: kg[m],
+                            sigma: ks[m],
+                        }
+                    };
+                    let (r, inv_r, fc, s) = pair_scalar::<C, D, R>(
+                        &k,
+                        r2[m],
+                        inv_rc,
+                        || dot[m],
+                        || zeta[m],
+                        input.inv_sqrt_dt,
+                    );
+                    coef[m] = s * inv_r;
+                    vc[m] = fc * r;
+                    vt[m] = s * r;
+                }
+                // Scatter, in visiting order.
                 let mut fi = Vector::ZERO;
                 let mut wc = 0.0;
                 let mut wt = 0.0;
                 for m in 0..n {
-                    let j = near.j[m] as usize;
-                    let dr = near.dr[m];
-                    let r2 = near.r2[m];
-                    let k = match self.uniform {
-                        Some(k) => k,
-                        None => self.table.get(si, input.species[j]),
-                    };
-                    let (r, inv_r, fc, s) = pair_scalar::<C, D, R>(
-                        &k,
-                        dr,
-                        r2,
-                        inv_rc,
-                        || vi - velocity[j],
-                        || input.noise.zeta(idi, input.id[j].0),
-                        input.inv_sqrt_dt,
-                    );
-                    let f = dr * (s * inv_r);
+                    let f = dr[m] * coef[m];
                     fi += f;
-                    *out.at(j) -= f;
-                    wc += fc * r;
-                    wt += s * r;
+                    *out.at(js[m] as usize) -= f;
+                    wc += vc[m];
+                    wt += vt[m];
                 }
                 *out.at(i) += fi;
                 sums.virial_conservative += wc;
@@ -330,10 +407,9 @@ impl DpdPairForces {
                     };
                     let (r, inv_r, fc, s) = pair_scalar::<C, D, R>(
                         &k,
-                        dr,
                         r2,
                         inv_rc,
-                        || vi - velocity[j],
+                        || dr.dot(vi - velocity[j]),
                         || input.noise.zeta(idi, input.id[j].0),
                         input.inv_sqrt_dt,
                     );
@@ -356,16 +432,15 @@ impl DpdPairForces {
 
 /// The pair force of eqs 7–9 along `e_ij`, for one pair at `dr = r_i - r_j` with `r2 = |dr|^2`
 /// (`0 < r2 < r_c^2`): returns `(r, 1/r, F_C, F_C + F_D + F_R)` with the force on `i` being
-/// `dr * (s / r)`. `dv` gives `v_i - v_j` and `zeta` gives `zeta_ij`; each is called
+/// `dr * (s / r)`. `dot` gives `dr . (v_i - v_j)` and `zeta` gives `zeta_ij`; each is called
 /// only when its term is compiled in. One formula for every traversal, so all compute the same
 /// bits.
 #[inline(always)]
 fn pair_scalar<const C: bool, const D: bool, const R: bool>(
     k: &PairCoefficients,
-    dr: Vector,
     r2: Real,
     inv_rc: Real,
-    dv: impl FnOnce() -> Vector,
+    dot: impl FnOnce() -> Real,
     zeta: impl FnOnce() -> Real,
     inv_sqrt_dt: Real,
 ) -> (Real, Real, Real, Real) {
@@ -379,7 +454,7 @@ fn pair_scalar<const C: bool, const D: bool, const R: bool>(
         s += fc;
     }
     if D {
-        s -= k.gamma * w * w * dr.dot(dv()) * inv_r;
+        s -= k.gamma * w * w * dot() * inv_r;
     }
     if R {
         s += k.sigma * w * zeta() * inv_sqrt_dt;
@@ -401,21 +476,44 @@ pub fn kinetic_viscosity_2d(kt: Real, gamma: Real, density: Real, cutoff: Real) 
         + std::f64::consts::PI * gamma * density * density * cutoff.powi(4) / 480.0
 }
 
-/// Scratch of one block: the candidates of one particle within the cutoff.
+/// Scratch of one block: the candidates of one particle within the cutoff (`j`, written by
+/// pass 1 one slot past the last kept one) and, per kept pair, the inputs and outputs of the
+/// force loop.
 #[derive(Default)]
 struct Near {
     j: Vec<u32>,
     dr: Vec<Vector>,
     r2: Vec<Real>,
+    dot: Vec<Real>,
+    zeta: Vec<Real>,
+    a: Vec<Real>,
+    gamma: Vec<Real>,
+    sigma: Vec<Real>,
+    coef: Vec<Real>,
+    vc: Vec<Real>,
+    vt: Vec<Real>,
 }
 
 impl Near {
     /// Room for `candidates` entries (pass 1 writes one slot past the last kept one).
     fn reserve(&mut self, candidates: usize) {
-        if self.j.len() < candidates + 1 {
-            self.j.resize(candidates + 1, 0);
-            self.dr.resize(candidates + 1, Vector::ZERO);
-            self.r2.resize(candidates + 1, 0.0);
+        let len = candidates + 1;
+        if self.j.len() < len {
+            self.j.resize(len, 0);
+            self.dr.resize(len, Vector::ZERO);
+            for v in [
+                &mut self.r2,
+                &mut self.dot,
+                &mut self.zeta,
+                &mut self.a,
+                &mut self.gamma,
+                &mut self.sigma,
+                &mut self.coef,
+                &mut self.vc,
+                &mut self.vt,
+            ] {
+                v.resize(len, 0.0);
+            }
         }
     }
 }
