@@ -232,15 +232,9 @@ impl GoodState {
         velocity: &[Vector],
     ) {
         self.step = step;
-        for (dst, src) in [
-            (&mut self.position, position),
-            (&mut self.velocity, velocity),
-        ] {
-            dst.clear();
-            dst.extend_from_slice(src);
-        }
-        self.id.clear();
-        self.id.extend_from_slice(id);
+        crate::parallel::copy_into(&mut self.position, position);
+        crate::parallel::copy_into(&mut self.velocity, velocity);
+        crate::parallel::copy_into(&mut self.id, id);
     }
 }
 

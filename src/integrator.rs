@@ -62,8 +62,39 @@ pub(crate) struct Motion<'a> {
 }
 
 /// First half of a step for every particle `k`, with the motion of its species: `v <- v + dt/2 f/m`, `r <- r + dt v`, and, when `predicted` is not empty,
-/// `v~ = v(t) + lambda dt f/m`.
+/// `v~ = v(t) + lambda dt f/m`. Each particle on its own: large systems are split in chunks
+/// across threads with the same result.
 pub(crate) fn kick_drift(
+    vv: &VelocityVerlet,
+    motion: Motion<'_>,
+    species: &[SpeciesId],
+    position: &mut [Vector],
+    velocity: &mut [Vector],
+    force: &[Vector],
+    predicted: &mut [Vector],
+) {
+    #[cfg(feature = "parallel")]
+    if crate::parallel::split(position.len()) {
+        use crate::parallel::CHUNK;
+        use rayon::prelude::*;
+        let chunks = position
+            .par_chunks_mut(CHUNK)
+            .zip(velocity.par_chunks_mut(CHUNK))
+            .zip(force.par_chunks(CHUNK))
+            .zip(species.par_chunks(CHUNK));
+        if predicted.is_empty() {
+            chunks.for_each(|(((r, v), f), s)| kick_drift_chunk(vv, motion, s, r, v, f, &mut []));
+        } else {
+            chunks
+                .zip(predicted.par_chunks_mut(CHUNK))
+                .for_each(|((((r, v), f), s), p)| kick_drift_chunk(vv, motion, s, r, v, f, p));
+        }
+        return;
+    }
+    kick_drift_chunk(vv, motion, species, position, velocity, force, predicted);
+}
+
+fn kick_drift_chunk(
     vv: &VelocityVerlet,
     motion: Motion<'_>,
     species: &[SpeciesId],
@@ -107,8 +138,29 @@ pub(crate) fn kick_drift(
     }
 }
 
-/// Second half of a step: `v <- v + dt/2 f(t+dt)/m`.
+/// Second half of a step: `v <- v + dt/2 f(t+dt)/m` (in chunks across threads when large).
 pub(crate) fn kick(
+    vv: &VelocityVerlet,
+    inv_mass: &[Real],
+    species: &[SpeciesId],
+    velocity: &mut [Vector],
+    force: &[Vector],
+) {
+    #[cfg(feature = "parallel")]
+    if crate::parallel::split(velocity.len()) {
+        use crate::parallel::CHUNK;
+        use rayon::prelude::*;
+        velocity
+            .par_chunks_mut(CHUNK)
+            .zip(force.par_chunks(CHUNK))
+            .zip(species.par_chunks(CHUNK))
+            .for_each(|((v, f), s)| kick_chunk(vv, inv_mass, s, v, f));
+        return;
+    }
+    kick_chunk(vv, inv_mass, species, velocity, force);
+}
+
+fn kick_chunk(
     vv: &VelocityVerlet,
     inv_mass: &[Real],
     species: &[SpeciesId],

@@ -219,17 +219,28 @@ impl CellList {
     }
 
     /// Sorts `particles` in place by `(cell, id)` and records the cell ranges (a counting
-    /// sort, O(N), then an insertion sort by id inside each small cell).
+    /// sort, O(N), then an insertion sort by id inside each small cell). The cell indices,
+    /// the per-cell sorts and the permutation run in parallel for large systems; each is
+    /// defined element by element (or cell by cell), so the order is the same for any split.
     pub(crate) fn sort(&mut self, particles: &mut Particles) {
         let n = particles.len();
         let cells = self.grid.cell_count();
+        let grid = &self.grid;
         self.cell_of.clear();
-        self.cell_of.extend(
-            particles
-                .position
-                .iter()
-                .map(|&p| self.grid.cell_of(p) as u32),
-        );
+        #[cfg(feature = "parallel")]
+        if crate::parallel::split(n) {
+            use rayon::prelude::*;
+            self.cell_of.par_extend(
+                particles
+                    .position
+                    .par_iter()
+                    .map(|&p| grid.cell_of(p) as u32),
+            );
+        }
+        if self.cell_of.len() != n {
+            self.cell_of
+                .extend(particles.position.iter().map(|&p| grid.cell_of(p) as u32));
+        }
         self.cell_start.clear();
         self.cell_start.resize(cells + 1, 0);
         for &c in &self.cell_of {
@@ -247,19 +258,50 @@ impl CellList {
             *slot += 1;
         }
         let ids = &particles.id;
-        for c in 0..cells {
-            let r = self.cell_start[c] as usize..self.cell_start[c + 1] as usize;
-            let slice = &mut self.order[r];
-            // Cells hold a handful of particles: insertion sort beats a general sort here.
-            for a in 1..slice.len() {
-                let mut b = a;
-                while b > 0 && ids[slice[b - 1] as usize] > ids[slice[b] as usize] {
-                    slice.swap(b - 1, b);
-                    b -= 1;
+        let starts = &self.cell_start;
+        // Sorts cells `cs` of `order`, whose slice `slice` starts at particle `starts[cs.start]`.
+        let sort_cells = |cs: std::ops::Range<usize>, slice: &mut [u32]| {
+            let base = starts[cs.start] as usize;
+            for c in cs {
+                let r = starts[c] as usize - base..starts[c + 1] as usize - base;
+                let cell = &mut slice[r];
+                // Cells hold a handful of particles: insertion sort beats a general sort here.
+                for a in 1..cell.len() {
+                    let mut b = a;
+                    while b > 0 && ids[cell[b - 1] as usize] > ids[cell[b] as usize] {
+                        cell.swap(b - 1, b);
+                        b -= 1;
+                    }
                 }
             }
+        };
+        #[cfg(feature = "parallel")]
+        let sorted = if crate::parallel::split(n) {
+            use rayon::prelude::*;
+            // Groups of cells of about `CHUNK` particles.
+            let per_group = (crate::parallel::CHUNK * cells / n.max(1)).max(1);
+            let mut groups = Vec::with_capacity(cells / per_group + 1);
+            let mut rest: &mut [u32] = &mut self.order;
+            for g in (0..cells).step_by(per_group) {
+                let cs = g..(g + per_group).min(cells);
+                let len = (starts[cs.end] - starts[cs.start]) as usize;
+                let (head, tail) = std::mem::take(&mut rest).split_at_mut(len);
+                groups.push((cs, head));
+                rest = tail;
+            }
+            groups
+                .into_par_iter()
+                .for_each(|(cs, slice)| sort_cells(cs, slice));
+            true
+        } else {
+            false
+        };
+        #[cfg(not(feature = "parallel"))]
+        let sorted = false;
+        if !sorted {
+            sort_cells(0..cells, &mut self.order);
         }
-        let already_sorted = self.order.iter().enumerate().all(|(k, &o)| k as u32 == o);
+        let already_sorted = crate::parallel::all(&self.order, |k, &o| k as u32 == o);
         if !already_sorted {
             particles.permute(&self.order, &mut self.scratch);
         }

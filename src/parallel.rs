@@ -150,6 +150,72 @@ fn split_by_rows<'a>(
     blocks
 }
 
+/// Below this many particles the element-wise stages (integrator, wrap, guard, cell sort)
+/// run on the calling thread: a parallel call costs a few microseconds.
+pub(crate) const ELEMENTWISE_MIN: usize = 16 * 1024;
+
+/// Chunk length of the element-wise stages when they run in parallel.
+pub(crate) const CHUNK: usize = 4 * 1024;
+
+/// `true` if element-wise work over `len` items should be split across threads.
+#[inline]
+pub(crate) fn split(len: usize) -> bool {
+    cfg!(feature = "parallel") && len >= ELEMENTWISE_MIN && thread_count() > 1
+}
+
+/// Applies `f` to every element of `data` (in parallel when large). Each element is handled on
+/// its own, so the result does not depend on the split.
+pub(crate) fn for_each_mut<T: Send>(data: &mut [T], f: impl Fn(&mut T) + Sync + Send) {
+    #[cfg(feature = "parallel")]
+    if split(data.len()) {
+        use rayon::prelude::*;
+        data.par_chunks_mut(CHUNK)
+            .for_each(|c| c.iter_mut().for_each(&f));
+        return;
+    }
+    data.iter_mut().for_each(f);
+}
+
+/// `dst` becomes a copy of `src` (in parallel when large).
+pub(crate) fn copy_into<T: Copy + Send + Sync>(dst: &mut Vec<T>, src: &[T]) {
+    #[cfg(feature = "parallel")]
+    if split(src.len()) {
+        use rayon::prelude::*;
+        dst.resize(src.len(), src[0]);
+        dst.par_chunks_mut(CHUNK)
+            .zip(src.par_chunks(CHUNK))
+            .for_each(|(d, s)| d.copy_from_slice(s));
+        return;
+    }
+    dst.clear();
+    dst.extend_from_slice(src);
+}
+
+/// `dst[k] = src[order[k]]` for every `k` (in parallel when large); `dst` is overwritten.
+pub(crate) fn gather_into<T: Copy + Send + Sync>(dst: &mut Vec<T>, src: &[T], order: &[u32]) {
+    dst.clear();
+    #[cfg(feature = "parallel")]
+    if split(order.len()) {
+        use rayon::prelude::*;
+        dst.par_extend(order.par_iter().map(|&k| src[k as usize]));
+        return;
+    }
+    dst.extend(order.iter().map(|&k| src[k as usize]));
+}
+
+/// `true` if `pred` holds for every element (in parallel when large).
+pub(crate) fn all<T: Sync>(data: &[T], pred: impl Fn(usize, &T) -> bool + Sync + Send) -> bool {
+    #[cfg(feature = "parallel")]
+    if split(data.len()) {
+        use rayon::prelude::*;
+        return data.par_chunks(CHUNK).enumerate().all(|(c, chunk)| {
+            let base = c * CHUNK;
+            chunk.iter().enumerate().all(|(k, x)| pred(base + k, x))
+        });
+    }
+    data.iter().enumerate().all(|(k, x)| pred(k, x))
+}
+
 /// Sets the number of worker threads of the global pool (call once, before the first step;
 /// examples take `--threads N`, otherwise rayon honours `RAYON_NUM_THREADS`). Without the
 /// `parallel` feature only `threads = 1` is accepted.

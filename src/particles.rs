@@ -144,9 +144,8 @@ pub(crate) struct Scratch {
     species: Vec<SpeciesId>,
 }
 
-fn permute_field<T: Copy>(field: &mut Vec<T>, order: &[u32], scratch: &mut Vec<T>) {
-    scratch.clear();
-    scratch.extend(order.iter().map(|&k| field[k as usize]));
+fn permute_field<T: Copy + Send + Sync>(field: &mut Vec<T>, order: &[u32], scratch: &mut Vec<T>) {
+    crate::parallel::gather_into(scratch, field, order);
     std::mem::swap(field, scratch);
 }
 

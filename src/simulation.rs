@@ -857,7 +857,7 @@ impl Simulation {
         if self.domain.periodic_axes().iter().any(|&a| a) {
             let d = self.domain;
             let p = &mut self.particles;
-            p.position.iter_mut().for_each(|r| *r = d.wrap(*r));
+            crate::parallel::for_each_mut(&mut p.position, |r| *r = d.wrap(*r));
             self.timings.add(Stage::PeriodicWrap, t1.elapsed());
         }
         self.step += 1;
@@ -911,7 +911,7 @@ impl Simulation {
         self.timings.add(Stage::CellList, t1 - t0);
 
         let p = &mut self.particles;
-        p.force.iter_mut().for_each(|f| *f = Vector::ZERO);
+        crate::parallel::for_each_mut(&mut p.force, |f| *f = Vector::ZERO);
         let velocity = if p.predicted_velocity.is_empty() {
             &p.velocity
         } else {
@@ -1040,7 +1040,15 @@ impl Simulation {
         let p = &self.particles;
         let dt = self.integrator.dt;
         let limit = self.max_displacement;
-        for k in 0..p.len() {
+        // All fine (the usual case) is checked in parallel; otherwise the first bad particle
+        // is searched in storage order.
+        let fine = crate::parallel::all(&p.position, |k, r| {
+            r.is_finite()
+                && p.velocity[k].is_finite()
+                && p.force[k].is_finite()
+                && (p.velocity[k] * dt).length_squared() <= limit * limit
+        });
+        for k in 0..if fine { 0 } else { p.len() } {
             let (quantity, value) = if !p.position[k].is_finite() {
                 ("position", p.position[k].length())
             } else if !p.velocity[k].is_finite() {

@@ -4,10 +4,14 @@
 use dpd_rbc::prelude::*;
 
 fn scene() -> Simulation {
+    scene_of(12.0, 9.0)
+}
+
+fn scene_of(width: f64, height: f64) -> Simulation {
     let mut species = SpeciesTable::new();
     let s = species.add(Species::new("fluid"));
     Simulation::builder()
-        .domain(Domain::periodic(12.0, 9.0).unwrap())
+        .domain(Domain::periodic(width, height).unwrap())
         .species(species)
         .interactions(InteractionMatrix::uniform(PairParams::new(25.0, 45.0)))
         .fill(s, 6.0)
@@ -73,6 +77,41 @@ fn same_trajectory_for_1_2_and_4_threads() {
             sim.run(150).unwrap();
             (fingerprint(&sim), sim.pair_sums().virial_total.to_bits())
         })
+    };
+    let one = run(1);
+    assert_eq!(run(2), one);
+    assert_eq!(run(4), one);
+}
+
+/// A box large enough (21,600 particles) for the element-wise stages (cell sort, integrator,
+/// wrap, guard) to run split across threads: same trajectory for 1, 2 and 4 threads and, through
+/// the golden value, without the `parallel` feature.
+const GOLDEN_LARGE: u64 = 0x6fb8_edc3_ccf2_09f2;
+
+fn large_run() -> (u64, u64) {
+    let mut sim = scene_of(60.0, 60.0);
+    sim.run(20).unwrap();
+    (fingerprint(&sim), sim.pair_sums().virial_total.to_bits())
+}
+
+#[test]
+fn large_scene_same_trajectory_in_every_build() {
+    let (f, _) = large_run();
+    assert_eq!(
+        f, GOLDEN_LARGE,
+        "fingerprint {f:#018x} differs from the golden value {GOLDEN_LARGE:#018x}"
+    );
+}
+
+#[cfg(feature = "parallel")]
+#[test]
+fn large_scene_same_trajectory_for_1_2_and_4_threads() {
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(large_run)
     };
     let one = run(1);
     assert_eq!(run(2), one);
