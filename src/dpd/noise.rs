@@ -21,6 +21,8 @@ use crate::math::Real;
 
 const GOLDEN: u64 = 0x9e37_79b9_7f4a_7c15;
 const SQRT3: Real = 1.732_050_807_568_877_2;
+/// `sqrt(3) 2^-53` (exact: a power-of-two scaling).
+const SQRT3_2M53: Real = SQRT3 / (1u64 << 53) as Real;
 
 /// The SplitMix64 finaliser (a bijection on `u64` with full avalanche).
 #[inline(always)]
@@ -56,16 +58,45 @@ impl StepNoise {
         let (lo, hi) = (a.min(b), a.max(b));
         let counter = ((lo as u64) << 32) | hi as u64;
         let bits = mix(self.key.wrapping_add(counter.wrapping_mul(GOLDEN)));
-        // The 53-bit value converts exactly through i64, which is one instruction on x86-64
-        // (u64 -> f64 is not).
-        let u = ((bits >> 11) as i64) as Real * (1.0 / (1u64 << 53) as Real);
-        SQRT3 * (2.0 * u - 1.0)
+        // With k = bits >> 11 (53 bits) and u = k 2^-53, `2 u - 1` is exactly
+        // (2 k - 2^53) 2^-53: an integer in [-2^53, 2^53) that converts exactly through i64
+        // (one instruction on x86-64; u64 -> f64 is not), times a power of two. So
+        // `SQRT3 * (2 u - 1)` is one rounding of the exact product, the same bits as
+        // computing `u`, `2 u - 1` and the product in floating point, with one conversion and
+        // one multiplication.
+        let k = (bits >> 11) as i64;
+        let centred = (2 * k - (1i64 << 53)) as Real;
+        SQRT3_2M53 * centred
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The one-multiplication form gives the bits of the textbook `sqrt3 (2 u - 1)`.
+    #[test]
+    fn integer_centring_is_exact() {
+        let n = StepNoise::new(Seed(11), 5);
+        for a in 0..300u32 {
+            for b in [0u32, 1, 7, 1000, 65_535, u32::MAX] {
+                let (lo, hi) = (a.min(b), a.max(b));
+                let counter = ((lo as u64) << 32) | hi as u64;
+                let bits = mix(n.key.wrapping_add(counter.wrapping_mul(GOLDEN)));
+                let u = ((bits >> 11) as i64) as Real * (1.0 / (1u64 << 53) as Real);
+                assert_eq!(n.zeta(a, b).to_bits(), (SQRT3 * (2.0 * u - 1.0)).to_bits());
+            }
+        }
+        for k in [0i64, 1, (1 << 52) - 1, 1 << 52, (1 << 53) - 1] {
+            let u = k as Real * (1.0 / (1u64 << 53) as Real);
+            let fast = SQRT3_2M53 * (2 * k - (1i64 << 53)) as Real;
+            assert_eq!(
+                fast.to_bits(),
+                (SQRT3 * (2.0 * u - 1.0)).to_bits(),
+                "k = {k}"
+            );
+        }
+    }
 
     #[test]
     fn symmetric_and_step_dependent() {
