@@ -280,17 +280,24 @@ impl DpdPairForces {
                         if D {
                             dot[m] = d.dot(vi - velocity[j]);
                         }
-                        if R {
-                            zeta[m] = input.noise.zeta(idi, input.id[j].0);
-                        }
-                        if !U {
-                            let k = self.table.get(si, input.species[j]);
-                            ka[m] = k.a;
-                            kg[m] = k.gamma;
-                            ks[m] = k.sigma;
-                        }
                     }
                     from = ends[q];
+                }
+                if !U {
+                    let species = input.species;
+                    for (m, &j) in js.iter().enumerate() {
+                        let k = self.table.get(si, species[j as usize]);
+                        ka[m] = k.a;
+                        kg[m] = k.gamma;
+                        ks[m] = k.sigma;
+                    }
+                }
+                // The noise in its own loop (integer work only, few live registers).
+                if R {
+                    let id = input.id;
+                    for (z, &j) in zeta.iter_mut().zip(js) {
+                        *z = input.noise.zeta(idi, id[j as usize].0);
+                    }
                 }
                 // Forces.
                 let coef = &mut near.coef[..n];
