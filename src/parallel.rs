@@ -152,15 +152,18 @@ fn split_by_rows<'a>(
 
 /// Below this many particles the element-wise stages (integrator, wrap, guard, cell sort)
 /// run on the calling thread: a parallel call costs a few microseconds.
+#[cfg(feature = "parallel")]
 pub(crate) const ELEMENTWISE_MIN: usize = 16 * 1024;
 
 /// Chunk length of the element-wise stages when they run in parallel.
+#[cfg(feature = "parallel")]
 pub(crate) const CHUNK: usize = 4 * 1024;
 
 /// `true` if element-wise work over `len` items should be split across threads.
+#[cfg(feature = "parallel")]
 #[inline]
 pub(crate) fn split(len: usize) -> bool {
-    cfg!(feature = "parallel") && len >= ELEMENTWISE_MIN && thread_count() > 1
+    len >= ELEMENTWISE_MIN && thread_count() > 1
 }
 
 /// Applies `f` to every element of `data` (in parallel when large). Each element is handled on
