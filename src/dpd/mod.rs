@@ -182,53 +182,35 @@ impl DpdPairForces {
         cells: std::ops::Range<usize>,
         out: &mut HalfOut<'_>,
     ) -> PairSums {
+        // One loop for uniform scenes (no per-cell species check, no lookup code), one for
+        // scenes with several coefficient sets.
         match self.uniform {
-            Some(k) => self.half_block_k::<C, D, R, true>(input, list, cells, out, k),
-            None => {
-                let k = PairCoefficients {
-                    a: 0.0,
-                    gamma: 0.0,
-                    sigma: 0.0,
-                };
-                self.half_block_k::<C, D, R, false>(input, list, cells, out, k)
-            }
+            Some(_) => self.half_block_m::<C, D, R, false>(input, list, cells, out),
+            None => self.half_block_m::<C, D, R, true>(input, list, cells, out),
         }
     }
 
-    /// The half traversal of `cells`. `U`: every species pair has the coefficients `uniform`
-    /// (no lookup); otherwise they are looked up per pair.
-    ///
-    /// Per particle `i`, four loops over its partners: pass 1 keeps the indices of the
-    /// candidates within the cutoff (branch-free compaction); the gather recomputes their
-    /// separation (same expression, same bits), `e . v_ij`, `zeta_ij` and the coefficients
-    /// into short arrays; the force loop computes the scalar force of every kept pair from
-    /// those arrays (no gathers, no stores to particles: it vectorises, two pairs per sqrt and
-    /// per division); the scatter adds `+F` to `i` and `-F` to `j` in visiting order. The
-    /// arithmetic of each pair is that of [`pair_scalar`] and every sum is taken in the same
-    /// order as a single loop would, so the result is bit-identical to it.
-    fn half_block_k<const C: bool, const D: bool, const R: bool, const U: bool>(
+    fn half_block_m<const C: bool, const D: bool, const R: bool, const MIXED: bool>(
         &self,
         input: &PairInput<'_>,
         list: &CellList,
         cells: std::ops::Range<usize>,
         out: &mut HalfOut<'_>,
-        uniform: PairCoefficients,
     ) -> PairSums {
-        let rc2 = self.cutoff * self.cutoff;
-        let inv_rc = 1.0 / self.cutoff;
         let grid = list.grid();
-        let position = input.position;
-        let velocity = input.velocity;
         let mut sums = PairSums::default();
         let mut pairs = 0u64;
         let mut near = Near::default();
         let mut ranges: Vec<(usize, usize, Vector)> = Vec::with_capacity(5);
         for c in cells {
+            let home = list.cell_range(c);
+            if home.is_empty() {
+                continue;
+            }
             // The home cell, then the half stencil, as index ranges merged where adjacent in
             // memory with the same shift. The first range starts at the home cell; each
             // particle `i` reads it from `i + 1` on.
             ranges.clear();
-            let home = list.cell_range(c);
             let mut candidates = home.len();
             ranges.push((home.start, home.end, Vector::ZERO));
             for e in grid.half_stencil(c) {
@@ -240,106 +222,35 @@ impl DpdPairForces {
                 }
             }
             near.reserve(candidates);
-            for i in home {
-                let pi = position[i];
-                let vi = velocity[i];
-                let si = input.species[i];
-                let idi = input.id[i].0;
-                // Pass 1: the indices of the candidates within the cutoff, in visiting order;
-                // `ends[q]` is the count after range `q`.
-                let js = &mut near.j[..];
-                let mut ends = [0usize; 5];
-                let mut n = 0;
-                for (q, &(lo, hi, shift)) in ranges.iter().enumerate() {
-                    let lo = if q == 0 { i + 1 } else { lo };
-                    for (j, &pj) in position[lo..hi].iter().enumerate() {
-                        let dr = (pi - pj) - shift;
-                        let r2 = dr.length_squared();
-                        js[n] = (lo + j) as u32;
-                        n += !(r2 >= rc2 || r2 == 0.0) as usize;
-                    }
-                    ends[q] = n;
+            // The scene's coefficients if uniform; otherwise, when every candidate of this
+            // cell has the home cell's first species, that species' own (the same values a
+            // per-pair lookup would give, without the lookup).
+            let k = self.uniform.or_else(|| {
+                debug_assert!(MIXED);
+                let s0 = input.species[home.start];
+                ranges
+                    .iter()
+                    .all(|&(lo, hi, _)| input.species[lo..hi].iter().all(|&s| s == s0))
+                    .then(|| self.table.get(s0, s0))
+            });
+            let cell = CellWork {
+                home,
+                ranges: &ranges,
+            };
+            pairs += match k {
+                Some(k) => {
+                    self.cell_half::<C, D, R, true>(input, cell, &mut near, out, k, &mut sums)
                 }
-                pairs += n as u64;
-                // Gather.
-                let js = &near.j[..n];
-                let dr = &mut near.dr[..n];
-                let r2 = &mut near.r2[..n];
-                let dot = &mut near.dot[..n];
-                let zeta = &mut near.zeta[..n];
-                let ka = &mut near.a[..n];
-                let kg = &mut near.gamma[..n];
-                let ks = &mut near.sigma[..n];
-                let mut from = 0;
-                for (q, &(_, _, shift)) in ranges.iter().enumerate() {
-                    for m in from..ends[q] {
-                        let j = js[m] as usize;
-                        let d = (pi - position[j]) - shift;
-                        dr[m] = d;
-                        r2[m] = d.length_squared();
-                        if D {
-                            dot[m] = d.dot(vi - velocity[j]);
-                        }
-                    }
-                    from = ends[q];
-                }
-                if !U {
-                    let species = input.species;
-                    for (m, &j) in js.iter().enumerate() {
-                        let k = self.table.get(si, species[j as usize]);
-                        ka[m] = k.a;
-                        kg[m] = k.gamma;
-                        ks[m] = k.sigma;
-                    }
-                }
-                // The noise in its own loop (integer work only, few live registers).
-                if R {
-                    let id = input.id;
-                    for (z, &j) in zeta.iter_mut().zip(js) {
-                        *z = input.noise.zeta(idi, id[j as usize].0);
-                    }
-                }
-                // Forces.
-                let coef = &mut near.coef[..n];
-                let vc = &mut near.vc[..n];
-                let vt = &mut near.vt[..n];
-                for m in 0..n {
-                    let k = if U {
-                        uniform
-                    } else {
-                        PairCoefficients {
-                            a: ka[m],
-                            gamma: kg[m],
-                            sigma: ks[m],
-                        }
+                None if !MIXED => unreachable!("a uniform scene has its coefficients"),
+                None => {
+                    let zero = PairCoefficients {
+                        a: 0.0,
+                        gamma: 0.0,
+                        sigma: 0.0,
                     };
-                    let (r, inv_r, fc, s) = pair_scalar::<C, D, R>(
-                        &k,
-                        r2[m],
-                        inv_rc,
-                        || dot[m],
-                        || zeta[m],
-                        input.inv_sqrt_dt,
-                    );
-                    coef[m] = s * inv_r;
-                    vc[m] = fc * r;
-                    vt[m] = s * r;
+                    self.cell_half::<C, D, R, false>(input, cell, &mut near, out, zero, &mut sums)
                 }
-                // Scatter, in visiting order.
-                let mut fi = Vector::ZERO;
-                let mut wc = 0.0;
-                let mut wt = 0.0;
-                for m in 0..n {
-                    let f = dr[m] * coef[m];
-                    fi += f;
-                    *out.at(js[m] as usize) -= f;
-                    wc += vc[m];
-                    wt += vt[m];
-                }
-                *out.at(i) += fi;
-                sums.virial_conservative += wc;
-                sums.virial_total += wt;
-            }
+            };
         }
         // Counted from both sides, as the full traversal does.
         sums.pair_evaluations = 2 * pairs;
@@ -347,6 +258,137 @@ impl DpdPairForces {
             sums.noise_draws = pairs;
         }
         sums
+    }
+
+    /// The pairs of one cell's particles through the half stencil. `U`: every pair has the
+    /// coefficients `uniform` (no lookup); otherwise they are looked up per pair. Returns the
+    /// number of pairs within the cutoff.
+    ///
+    /// Per particle `i`, four loops over its partners: pass 1 keeps the indices of the
+    /// candidates within the cutoff (branch-free compaction); the gathers recompute their
+    /// separation (same expression, same bits), `e . v_ij`, `zeta_ij` and the coefficients
+    /// into short arrays; the force loop computes the scalar force of every kept pair from
+    /// those arrays (no gathers, no stores to particles: it vectorises, two pairs per sqrt and
+    /// per division); the scatter adds `+F` to `i` and `-F` to `j` in visiting order. The
+    /// arithmetic of each pair is that of [`pair_scalar`] and every sum is taken in the same
+    /// order as a single loop would, so the result is bit-identical to it.
+    #[inline(always)]
+    fn cell_half<const C: bool, const D: bool, const R: bool, const U: bool>(
+        &self,
+        input: &PairInput<'_>,
+        cell: CellWork<'_>,
+        near: &mut Near,
+        out: &mut HalfOut<'_>,
+        uniform: PairCoefficients,
+        sums: &mut PairSums,
+    ) -> u64 {
+        let rc2 = self.cutoff * self.cutoff;
+        let inv_rc = 1.0 / self.cutoff;
+        let position = input.position;
+        let velocity = input.velocity;
+        let CellWork { home, ranges } = cell;
+        let mut pairs = 0u64;
+        for i in home {
+            let pi = position[i];
+            let vi = velocity[i];
+            let si = input.species[i];
+            let idi = input.id[i].0;
+            // Pass 1: the indices of the candidates within the cutoff, in visiting order;
+            // `ends[q]` is the count after range `q`.
+            let js = &mut near.j[..];
+            let mut ends = [0usize; 5];
+            let mut n = 0;
+            for (q, &(lo, hi, shift)) in ranges.iter().enumerate() {
+                let lo = if q == 0 { i + 1 } else { lo };
+                for (j, &pj) in position[lo..hi].iter().enumerate() {
+                    let dr = (pi - pj) - shift;
+                    let r2 = dr.length_squared();
+                    js[n] = (lo + j) as u32;
+                    n += !(r2 >= rc2 || r2 == 0.0) as usize;
+                }
+                ends[q] = n;
+            }
+            pairs += n as u64;
+            // Gather.
+            let js = &near.j[..n];
+            let dr = &mut near.dr[..n];
+            let r2 = &mut near.r2[..n];
+            let dot = &mut near.dot[..n];
+            let zeta = &mut near.zeta[..n];
+            let ka = &mut near.a[..n];
+            let kg = &mut near.gamma[..n];
+            let ks = &mut near.sigma[..n];
+            let mut from = 0;
+            for (q, &(_, _, shift)) in ranges.iter().enumerate() {
+                for m in from..ends[q] {
+                    let j = js[m] as usize;
+                    let d = (pi - position[j]) - shift;
+                    dr[m] = d;
+                    r2[m] = d.length_squared();
+                    if D {
+                        dot[m] = d.dot(vi - velocity[j]);
+                    }
+                }
+                from = ends[q];
+            }
+            if !U {
+                let species = input.species;
+                for (m, &j) in js.iter().enumerate() {
+                    let k = self.table.get(si, species[j as usize]);
+                    ka[m] = k.a;
+                    kg[m] = k.gamma;
+                    ks[m] = k.sigma;
+                }
+            }
+            // The noise in its own loop (integer work only, few live registers).
+            if R {
+                let id = input.id;
+                for (z, &j) in zeta.iter_mut().zip(js) {
+                    *z = input.noise.zeta(idi, id[j as usize].0);
+                }
+            }
+            // Forces.
+            let coef = &mut near.coef[..n];
+            let vc = &mut near.vc[..n];
+            let vt = &mut near.vt[..n];
+            for m in 0..n {
+                let k = if U {
+                    uniform
+                } else {
+                    PairCoefficients {
+                        a: ka[m],
+                        gamma: kg[m],
+                        sigma: ks[m],
+                    }
+                };
+                let (r, inv_r, fc, s) = pair_scalar::<C, D, R>(
+                    &k,
+                    r2[m],
+                    inv_rc,
+                    || dot[m],
+                    || zeta[m],
+                    input.inv_sqrt_dt,
+                );
+                coef[m] = s * inv_r;
+                vc[m] = fc * r;
+                vt[m] = s * r;
+            }
+            // Scatter, in visiting order.
+            let mut fi = Vector::ZERO;
+            let mut wc = 0.0;
+            let mut wt = 0.0;
+            for m in 0..n {
+                let f = dr[m] * coef[m];
+                fi += f;
+                *out.at(js[m] as usize) -= f;
+                wc += vc[m];
+                wt += vt[m];
+            }
+            *out.at(i) += fi;
+            sums.virial_conservative += wc;
+            sums.virial_total += wt;
+        }
+        pairs
     }
 
     fn block<const C: bool, const D: bool, const R: bool>(
@@ -481,6 +523,14 @@ fn pair_scalar<const C: bool, const D: bool, const R: bool>(
 pub fn kinetic_viscosity_2d(kt: Real, gamma: Real, density: Real, cutoff: Real) -> Real {
     6.0 * kt / (std::f64::consts::PI * gamma * cutoff * cutoff)
         + std::f64::consts::PI * gamma * density * density * cutoff.powi(4) / 480.0
+}
+
+/// One cell of the half traversal: its particles and its candidate ranges
+/// `(first, end, shift)`.
+#[derive(Clone)]
+struct CellWork<'a> {
+    home: std::ops::Range<usize>,
+    ranges: &'a [(usize, usize, Vector)],
 }
 
 /// Scratch of one block: the candidates of one particle within the cutoff (`j`, written by
