@@ -200,7 +200,8 @@ impl DpdPairForces {
         let grid = list.grid();
         let mut sums = PairSums::default();
         let mut pairs = 0u64;
-        let mut near = Near::default();
+        // The scratch is kept per thread between blocks and steps (no allocation per row).
+        let mut near = NEAR.take();
         let mut ranges: Vec<(usize, usize, Vector)> = Vec::with_capacity(5);
         for c in cells {
             let home = list.cell_range(c);
@@ -252,6 +253,7 @@ impl DpdPairForces {
                 }
             };
         }
+        NEAR.set(near);
         // Counted from both sides, as the full traversal does.
         sums.pair_evaluations = 2 * pairs;
         if R {
@@ -531,6 +533,11 @@ pub fn kinetic_viscosity_2d(kt: Real, gamma: Real, density: Real, cutoff: Real) 
 struct CellWork<'a> {
     home: std::ops::Range<usize>,
     ranges: &'a [(usize, usize, Vector)],
+}
+
+thread_local! {
+    /// Each thread's [`Near`] scratch of the half traversal, reused between blocks.
+    static NEAR: std::cell::Cell<Near> = std::cell::Cell::new(Near::default());
 }
 
 /// Scratch of one block: the candidates of one particle within the cutoff (`j`, written by
