@@ -56,18 +56,30 @@ struct Row {
     status: String,
 }
 
-fn fluid(rho: f64, dt: f64, lambda: f64, size: f64, seed: u64) -> Result<Simulation> {
+/// The paper's plasma (a 25, gamma 45) at density `rho` in a periodic `lx x ly` box; the
+/// species is the first (`SpeciesId(0)`).
+fn plasma_box(
+    rho: f64,
+    dt: f64,
+    lambda: f64,
+    lx: f64,
+    ly: f64,
+    seed: u64,
+) -> Result<SimulationBuilder> {
     let mut species = SpeciesTable::new();
     let s = species.add(Species::new("plasma"));
-    Simulation::builder()
-        .domain(Domain::periodic(size, size)?)
+    Ok(Simulation::builder()
+        .domain(Domain::periodic(lx, ly)?)
         .species(species)
         .interactions(InteractionMatrix::uniform(PairParams::new(25.0, 45.0)))
         .dt(dt)
         .lambda(lambda)
         .seed(seed)
-        .fill(s, rho)
-        .build()
+        .fill(s, rho))
+}
+
+fn fluid(rho: f64, dt: f64, lambda: f64, size: f64, seed: u64) -> Result<Simulation> {
+    plasma_box(rho, dt, lambda, size, size, seed)?.build()
 }
 
 /// Mean and standard error of `x` from 10 blocks.
@@ -126,16 +138,8 @@ fn reverse_poiseuille_viscosity(
 ) -> Result<(f64, f64, f64)> {
     const F: f64 = 0.4;
     let (l, h) = (10.0, 8.0);
-    let mut species = SpeciesTable::new();
-    let s = species.add(Species::new("plasma"));
-    let mut sim = Simulation::builder()
-        .domain(Domain::periodic(l, 2.0 * h)?)
-        .species(species)
-        .interactions(InteractionMatrix::uniform(PairParams::new(25.0, 45.0)))
-        .dt(dt)
-        .lambda(lambda)
-        .seed(seed)
-        .fill(s, rho)
+    let s = SpeciesId(0);
+    let mut sim = plasma_box(rho, dt, lambda, l, 2.0 * h, seed)?
         .body_force(BodyForce::ReversePoiseuille(Vector::new(F, 0.0)))
         .build()?;
     sim.run((t_develop / dt).round() as u64)?;
