@@ -1319,8 +1319,9 @@ impl Simulation {
 
     /// Adds the current state to a [`ShearStressProfile`]: the kinetic term of every mobile
     /// particle and the conservative + dissipative force of every pair within `r_c`, at the
-    /// velocities the step's forces used (all species, walls included; membrane spring, area and bending forces are not pair forces of
-    /// the fluid and are left out). In a box periodic in y the pair lines are wrapped.
+    /// velocities the step's forces used (all species, walls included; the membrane's spring,
+    /// area and bending forces are not pair forces of the fluid and are left out). In a box
+    /// periodic in y the pair lines are wrapped.
     pub fn sample_shear_stress(&self, profile: &mut ShearStressProfile) {
         let p = &self.particles;
         for k in 0..p.len() {
@@ -1349,15 +1350,13 @@ impl Simulation {
         let inv_rc = 1.0 / self.dpd.cutoff();
         self.cell_list
             .for_each_pair(&p.position, self.dpd.cutoff(), |i, j, d| {
-                let k = self.dpd.coefficients(p.species[i], p.species[j]);
-                let r = d.length();
-                if r == 0.0 {
+                if d == Vector::ZERO {
                     return;
                 }
-                let w = 1.0 - r * inv_rc;
-                let dv = used[i] - used[j];
-                let s = k.a * w - k.gamma * w * w * d.dot(dv) / r;
-                let value = d.y * d.x * s / r;
+                let k = self.dpd.coefficients(p.species[i], p.species[j]);
+                let f =
+                    crate::dpd::conservative_dissipative_force(&k, d, inv_rc, used[i] - used[j]);
+                let value = d.y * f.x;
                 let (ya, yb) = (p.position[i].y, p.position[i].y - d.y);
                 if periodic_y && !(0.0..ly).contains(&yb) {
                     // Split the line where it leaves the box and wrap the outer piece.

@@ -481,6 +481,26 @@ impl DpdPairForces {
     }
 }
 
+/// The conservative and dissipative force of eqs 7–8 on `i` from `j` (no random term), for
+/// observables such as the stress: `dr = r_i - r_j` with `0 < |dr| < r_c`, `dv = v_i - v_j`.
+/// The same formula as the step's kernel.
+pub(crate) fn conservative_dissipative_force(
+    k: &PairCoefficients,
+    dr: Vector,
+    inv_rc: Real,
+    dv: Vector,
+) -> Vector {
+    let (_, inv_r, _, s) = pair_scalar::<true, true, false>(
+        k,
+        dr.length_squared(),
+        inv_rc,
+        || dr.dot(dv),
+        || 0.0,
+        0.0,
+    );
+    dr * (s * inv_r)
+}
+
 /// The pair force of eqs 7–9 along `e_ij`, for one pair at `dr = r_i - r_j` with `r2 = |dr|^2`
 /// (`0 < r2 < r_c^2`): returns `(r, 1/r, F_C, F_C + F_D + F_R)` with the force on `i` being
 /// `dr * (s / r)`. `dot` gives `dr . (v_i - v_j)` and `zeta` gives `zeta_ij`; each is called
