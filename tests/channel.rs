@@ -130,7 +130,9 @@ fn walled_poiseuille_profile_is_parabolic() {
 }
 
 /// Reference: reverse Poiseuille flow (Backer et al. 2005) in a periodic box measures the same
-/// bulk viscosity without walls; the walled channel must agree within 5 %.
+/// bulk viscosity without walls; the walled channel must agree within 5 %. Its stress profile
+/// checks the periodic wrap of the pair lines against momentum balance (measured: slopes
+/// -2.393 / +2.333 against -/+ rho F = 2.4, tau at y = 0 and Ly 9.57 / 9.31 against 9.6).
 #[test]
 fn walled_viscosity_matches_reverse_poiseuille() {
     let (fit, _) = walled_poiseuille();
@@ -148,7 +150,8 @@ fn walled_viscosity_matches_reverse_poiseuille() {
         .seed(12)
         .build()
         .unwrap();
-    let prof = sample_profile(sim, fluid, 0.0, ly, 4000, 8000).prof;
+    let sampled = sample_profile(sim, fluid, 0.0, ly, 4000, 8000);
+    let prof = sampled.prof;
     let lower = prof.fit_parabola(0.0, H).unwrap();
     let upper = prof.fit_parabola(H, ly).unwrap();
     let eta_rp = 0.5 * (lower.viscosity(DENSITY, F) + upper.viscosity(DENSITY, F));
@@ -162,6 +165,30 @@ fn walled_viscosity_matches_reverse_poiseuille() {
         lower.r2,
         upper.r2
     );
+    // Momentum balance across the periodic box: tau_xy falls by rho F per unit height where the
+    // force is +F and rises where it is -F, and reaches rho F H / 2 at y = 0 = Ly, where every
+    // pair line crosses the periodic boundary and is wrapped.
+    let (s_lo, s_hi) = (
+        sampled.stress.fit_line(0.0, H).unwrap(),
+        sampled.stress.fit_line(H, ly).unwrap(),
+    );
+    let edge = DENSITY * F * H / 2.0;
+    println!(
+        "reverse Poiseuille stress: slopes {:.4} / {:.4} (rho F = {:.4}), tau at y = 0 and Ly: {:.4} / {:.4} (rho F H / 2 = {edge:.4})",
+        s_lo.slope,
+        s_hi.slope,
+        DENSITY * F,
+        s_lo.at(0.0),
+        s_hi.at(ly)
+    );
+    assert!((s_lo.slope / (-DENSITY * F) - 1.0).abs() < 0.05, "{s_lo:?}");
+    assert!((s_hi.slope / (DENSITY * F) - 1.0).abs() < 0.05, "{s_hi:?}");
+    for tau in [s_lo.at(0.0), s_hi.at(ly)] {
+        assert!(
+            (tau / edge - 1.0).abs() < 0.05,
+            "tau {tau} at the periodic edge vs {edge}"
+        );
+    }
     let rel = (eta_walls - eta_rp).abs() / eta_rp;
     assert!(
         rel < 0.05,

@@ -216,3 +216,29 @@ impl WallShearStress {
         [out[0] / l, out[1] / l]
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pair_terms_are_spread_by_the_length_in_each_bin() {
+        // Bins of 0.25 over [0, 1); a box 2 long, one sample.
+        let mut p = ShearStressProfile::new(0.0, 1.0, 2.0, 4.0).unwrap();
+        p.add_pair(0.6, 0.1, 1.0); // 0.15, 0.25, 0.10 of 0.5 in bins 0, 1, 2
+        p.add_pair(0.8, 0.8, 2.0); // along x: all in bin 3
+        p.add_pair(1.2, 0.9, 3.0); // a third inside the range, in bin 3
+        p.add_kinetic(0.3, 4.0);
+        p.add_kinetic(-0.1, 9.0); // outside: dropped
+        p.finish_sample();
+        let c: Vec<f64> = p.configurational.clone();
+        let expect = [0.3, 0.5, 0.2, 2.0 + 1.0];
+        for (got, want) in c.iter().zip(expect) {
+            assert!((got - want).abs() < 1e-12, "{c:?}");
+        }
+        // tau = -(sum) / (L dy): bin 1 holds the kinetic 4 and the pair 0.5.
+        let b = p.bins();
+        assert!((b[1].total + (4.0 + 0.5) / (2.0 * 0.25)).abs() < 1e-12);
+        assert!((b[1].kinetic + 4.0 / 0.5).abs() < 1e-12);
+    }
+}
