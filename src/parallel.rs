@@ -83,10 +83,13 @@ pub(crate) fn pair_forces(
                 dpd.accumulate_half(input, list, r * nx..(r + 1) * nx, &mut out),
             )
         };
+        // One thread: no hand-off to the pool (a wake-up per phase).
         #[cfg(feature = "parallel")]
-        let done: Vec<(usize, PairSums)> = {
+        let done: Vec<(usize, PairSums)> = if thread_count() > 1 {
             use rayon::prelude::*;
             blocks.into_par_iter().map(run).collect()
+        } else {
+            blocks.into_iter().map(run).collect()
         };
         #[cfg(not(feature = "parallel"))]
         let done: Vec<(usize, PairSums)> = blocks.into_iter().map(run).collect();
@@ -314,6 +317,7 @@ mod tests {
                 velocity: &p.velocity,
                 id: &p.id,
                 species: &p.species,
+                frozen: &[],
                 noise: StepNoise::new(Seed(9), 4),
                 inv_sqrt_dt: 10.0,
             };

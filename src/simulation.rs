@@ -943,11 +943,13 @@ impl Simulation {
         } else {
             &p.predicted_velocity
         };
+        let frozen: Vec<bool> = self.inv_mass.iter().map(|&m| m == 0.0).collect();
         let input = PairInput {
             position: &p.position,
             velocity,
             id: &p.id,
             species: &p.species,
+            frozen: &frozen,
             noise: StepNoise::new(self.seed, self.step),
             inv_sqrt_dt: 1.0 / self.integrator.dt.sqrt(),
         };

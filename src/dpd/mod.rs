@@ -66,6 +66,9 @@ pub struct PairInput<'a> {
     pub id: &'a [ParticleId],
     /// Species (coefficient lookup).
     pub species: &'a [SpeciesId],
+    /// Per species index, `true` if the species is frozen (walls): pairs of two frozen
+    /// particles are skipped by the half traversal, since neither moves. Empty: none frozen.
+    pub frozen: &'a [bool],
     /// The noise stream of the step being computed.
     pub noise: StepNoise,
     /// `dt^(-1/2)` of the random force.
@@ -203,6 +206,13 @@ impl DpdPairForces {
         // The scratch is kept per thread between blocks and steps (no allocation per row).
         let mut near = NEAR.take();
         let mut ranges: Vec<(usize, usize, Vector)> = Vec::with_capacity(5);
+        let any_frozen = input.frozen.contains(&true);
+        let all_frozen = |r: &std::ops::Range<usize>| {
+            any_frozen
+                && input.species[r.clone()]
+                    .iter()
+                    .all(|s| input.frozen.get(s.index()) == Some(&true))
+        };
         for c in cells {
             let home = list.cell_range(c);
             if home.is_empty() {
@@ -210,17 +220,29 @@ impl DpdPairForces {
             }
             // The home cell, then the half stencil, as index ranges merged where adjacent in
             // memory with the same shift. The first range starts at the home cell; each
-            // particle `i` reads it from `i + 1` on.
+            // particle `i` reads it from `i + 1` on. A cell of frozen particles (inside a
+            // wall) skips itself and its frozen neighbours: forces between frozen particles
+            // move nothing.
+            let home_frozen = all_frozen(&home);
             ranges.clear();
-            let mut candidates = home.len();
-            ranges.push((home.start, home.end, Vector::ZERO));
+            let mut candidates = 0;
+            if !home_frozen {
+                candidates = home.len();
+                ranges.push((home.start, home.end, Vector::ZERO));
+            }
             for e in grid.half_stencil(c) {
                 let r = list.cell_range(e.cell as usize);
+                if home_frozen && all_frozen(&r) {
+                    continue;
+                }
                 candidates += r.len();
                 match ranges.last_mut() {
                     Some(last) if last.1 == r.start && last.2 == e.shift => last.1 = r.end,
                     _ => ranges.push((r.start, r.end, e.shift)),
                 }
+            }
+            if ranges.is_empty() {
+                continue;
             }
             near.reserve(candidates);
             // The scene's coefficients if uniform; otherwise, when every candidate of this
@@ -229,13 +251,13 @@ impl DpdPairForces {
             let k = self.uniform.or_else(|| {
                 debug_assert!(MIXED);
                 let s0 = input.species[home.start];
-                ranges
-                    .iter()
-                    .all(|&(lo, hi, _)| input.species[lo..hi].iter().all(|&s| s == s0))
+                let same = |lo: usize, hi: usize| input.species[lo..hi].iter().all(|&s| s == s0);
+                (same(home.start, home.end) && ranges.iter().all(|&(lo, hi, _)| same(lo, hi)))
                     .then(|| self.table.get(s0, s0))
             });
             let cell = CellWork {
                 home,
+                home_pairs: !home_frozen,
                 ranges: &ranges,
             };
             pairs += match k {
@@ -288,7 +310,11 @@ impl DpdPairForces {
         let inv_rc = 1.0 / self.cutoff;
         let position = input.position;
         let velocity = input.velocity;
-        let CellWork { home, ranges } = cell;
+        let CellWork {
+            home,
+            home_pairs,
+            ranges,
+        } = cell;
         let mut pairs = 0u64;
         for i in home {
             let pi = position[i];
@@ -301,7 +327,7 @@ impl DpdPairForces {
             let mut ends = [0usize; 5];
             let mut n = 0;
             for (q, &(lo, hi, shift)) in ranges.iter().enumerate() {
-                let lo = if q == 0 { i + 1 } else { lo };
+                let lo = if q == 0 && home_pairs { i + 1 } else { lo };
                 for (j, &pj) in position[lo..hi].iter().enumerate() {
                     let dr = (pi - pj) - shift;
                     let r2 = dr.length_squared();
@@ -552,6 +578,9 @@ pub fn kinetic_viscosity_2d(kt: Real, gamma: Real, density: Real, cutoff: Real) 
 #[derive(Clone)]
 struct CellWork<'a> {
     home: std::ops::Range<usize>,
+    /// `false` when the home cell's own pairs are skipped (all frozen); the first range is
+    /// then a neighbour's, read whole.
+    home_pairs: bool,
     ranges: &'a [(usize, usize, Vector)],
 }
 
