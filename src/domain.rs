@@ -113,8 +113,9 @@ fn wrap_axis(x: Real, l: Real, periodic: bool) -> Real {
 
 #[inline]
 fn image_axis(d: Real, l: Real, periodic: bool) -> Real {
-    if periodic {
-        // `round` is symmetric about zero, so the result is antisymmetric in `d`.
+    // Inside half a box `d` is its own image: no `round` (a libm call without SSE4.1) on the
+    // common path. `round` is symmetric about zero, so either way the result is antisymmetric.
+    if periodic && d.abs() >= 0.5 * l {
         d - l * (d / l).round()
     } else {
         d

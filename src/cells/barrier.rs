@@ -107,6 +107,7 @@ pub(crate) fn apply(cell: &Cell, input: &mut BarrierInput<'_>) -> BarrierStats {
             bounding_box([old[k], new[k], old[k1], new[k1]])
         })
         .collect();
+    let strips = SegmentStrips::new(&swept, lo.y, hi.y);
     let bead_species = cell.membrane.index();
     let inv_m_bead = input.inv_mass[bead_species];
     for i in 0..input.position.len() {
@@ -135,17 +136,20 @@ pub(crate) fn apply(cell: &Cell, input: &mut BarrierInput<'_>) -> BarrierStats {
         let mut v_path_in = v;
         let mut last: Option<usize> = None;
         let mut p_final = p1;
+        // Whether the path met a segment's swept box: only then can the side have changed.
+        let mut near_membrane = false;
         for bounce_count in 1..=MAX_BOUNCES {
             let remaining = 1.0 - t_start;
             let path = p_final - start;
             let mut first: Option<(Real, Real, usize)> = None;
             let (path_lo, path_hi) = (start.min(p_final), start.max(p_final));
-            for k in 0..n {
+            for k in strips.segments(path_lo.y, path_hi.y) {
                 // A segment whose swept box misses the path's box cannot be hit.
                 let (seg_lo, seg_hi) = swept[k];
                 if path_hi.cmplt(seg_lo).any() || path_lo.cmpgt(seg_hi).any() {
                     continue;
                 }
+                near_membrane = true;
                 let k1 = (k + 1) % n;
                 let (da, db) = (new[k] - old[k], new[k1] - old[k1]);
                 let (a, b) = (old[k] + da * t_start, old[k1] + db * t_start);
@@ -227,14 +231,81 @@ pub(crate) fn apply(cell: &Cell, input: &mut BarrierInput<'_>) -> BarrierStats {
             }
         }
         input.velocity[i] = v;
-        // Independent check of the side, against the new membrane.
-        if point_in_polygon(&new, p_final) != expected_inside {
+        // Independent check of the side, against the new membrane. A path that met no
+        // segment's swept box keeps its side (neither it nor the membrane crossed the other;
+        // the side at the start was checked the step before), so only the others are tested.
+        if near_membrane && point_in_polygon(&new, p_final) != expected_inside {
             stats.leaks += 1;
             p_final = repair(&new, p_final, expected_inside);
         }
         input.position[i] = p_final - off;
     }
     stats
+}
+
+/// The segments of a ring binned by the horizontal strips their swept boxes overlap: a path
+/// spanning a few strips is tested against a few segments instead of all. One bit per segment
+/// and strip; [`SegmentStrips::segments`] yields ascending indices, so the segments are
+/// visited in ring order as a plain loop would.
+struct SegmentStrips {
+    y0: Real,
+    inv_height: Real,
+    strips: usize,
+    words: usize,
+    bits: Vec<u64>,
+}
+
+impl SegmentStrips {
+    /// Strip height (`r_c`): a few times a path's length per step, a fraction of a cell.
+    const HEIGHT: Real = 0.25;
+
+    fn new(swept: &[(Vector, Vector)], y0: Real, y1: Real) -> Self {
+        let words = swept.len().div_ceil(64);
+        let strips = (((y1 - y0) / Self::HEIGHT).ceil() as usize).clamp(1, 1024);
+        let inv_height = strips as Real / (y1 - y0).max(Real::MIN_POSITIVE);
+        let mut this = Self {
+            y0,
+            inv_height,
+            strips,
+            words,
+            bits: vec![0; strips * words],
+        };
+        for (k, &(lo, hi)) in swept.iter().enumerate() {
+            for s in this.strip(lo.y)..=this.strip(hi.y) {
+                this.bits[s * words + k / 64] |= 1 << (k % 64);
+            }
+        }
+        this
+    }
+
+    /// The strip of height `y`, clamped to the first and last (a conservative superset).
+    fn strip(&self, y: Real) -> usize {
+        let s = (y - self.y0) * self.inv_height;
+        if s > 0.0 {
+            (s as usize).min(self.strips - 1)
+        } else {
+            0
+        }
+    }
+
+    /// Indices, ascending, of the segments whose swept boxes overlap some strip in `[y_lo, y_hi]`
+    /// (a superset of those whose boxes meet that height range).
+    fn segments(&self, y_lo: Real, y_hi: Real) -> impl Iterator<Item = usize> + '_ {
+        let (s0, s1) = (self.strip(y_lo), self.strip(y_hi));
+        (0..self.words).flat_map(move |w| {
+            let mut word = 0;
+            for s in s0..=s1 {
+                word |= self.bits[s * self.words + w];
+            }
+            std::iter::from_fn(move || {
+                (word != 0).then(|| {
+                    let b = word.trailing_zeros() as usize;
+                    word &= word - 1;
+                    w * 64 + b
+                })
+            })
+        })
+    }
 }
 
 /// The impulse (momentum taken from the particle, given to the segment) of a collision between
