@@ -84,6 +84,7 @@ fn main() {
     let max_steps = (travel_target / scene.mean_velocity.max(1e-3) / scene.dt * 4.0) as u64 + 1000;
     let mut steps = 0u64;
     let mut progress = Progress::new("travel (um)", travel_target, !quiet);
+    let setup_seconds = wall_clock.elapsed().as_secs_f64();
     while travel < travel_target && steps < max_steps {
         sim.run(steps_per_check).unwrap_or_else(|e| fail(e));
         steps += steps_per_check;
@@ -118,6 +119,7 @@ fn main() {
         progress.update(travel);
     }
     progress.finish();
+    let travel_seconds = wall_clock.elapsed().as_secs_f64() - setup_seconds;
     let last = series.last().unwrap().1;
     let (cytosol_lost, plasma_inside) = side_counts(&sim, species.cytosol, species.plasma);
     // The parachute is established at the first sample from which the class stays `parachute`
@@ -187,6 +189,8 @@ fn main() {
         "body_force": scene.body_force(),
         "lost_particles": sim.lost_particles(),
         "wall_seconds": seconds,
+        "setup_seconds": setup_seconds,
+        "travel_seconds": travel_seconds,
         "snapshots": snapshots.iter().map(|s| s.1.display().to_string()).collect::<Vec<_>>(),
         "figure": out.join("parachute.svg").display().to_string(),
         "timings": sim.timings().shares().iter().map(|(s, f)| (s.name().to_string(), *f)).collect::<std::collections::BTreeMap<_, _>>(),
