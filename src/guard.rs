@@ -31,8 +31,10 @@
 //! [`BOND_STRETCH_LIMIT`] `l0` or shorter than [`BOND_COMPRESSION_LIMIT`] `l0`; a
 //! self-intersecting membrane ([`crate::membrane::ring::check_simple`]).
 //!
-//! **The last good state.** After every guard step that passes, the positions and velocities
-//! are copied into a [`GoodState`] ([`Simulation::last_good_state`]); when a step fails, the
+//! **The last good state** (opt-in, `SimulationBuilder::keep_last_good_state(true)`: 36 bytes
+//! per particle, about a third of a fluid's footprint). After every guard step that passes,
+//! the positions and velocities are copied into a [`GoodState`]
+//! ([`Simulation::last_good_state`]); when a step fails, the
 //! particles hold the failed step's values and the `GoodState` holds those of the last step that
 //! passed the guard (`guard_interval` steps earlier at most).
 //!

@@ -346,6 +346,9 @@ pub struct GuardSpec {
     /// Check every this many steps (default 1; 0 switches the guard off).
     #[serde(default = "default_interval")]
     pub interval: u64,
+    /// Keep the last good state (`Simulation::last_good_state`; default false).
+    #[serde(default)]
+    pub keep_last_good: bool,
 }
 
 fn default_max_displacement() -> Real {
@@ -581,7 +584,8 @@ impl Scene {
         if let Some(g) = self.guard {
             b = b
                 .max_displacement(g.max_displacement)
-                .guard_interval(g.interval);
+                .guard_interval(g.interval)
+                .keep_last_good_state(g.keep_last_good);
         }
         Ok(b)
     }

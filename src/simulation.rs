@@ -74,6 +74,7 @@ pub struct SimulationBuilder {
     walls: Option<Walls>,
     max_displacement: Real,
     guard_interval: u64,
+    keep_last_good: bool,
 }
 
 impl Default for SimulationBuilder {
@@ -93,6 +94,7 @@ impl Default for SimulationBuilder {
             walls: None,
             max_displacement: 0.25,
             guard_interval: 1,
+            keep_last_good: false,
         }
     }
 }
@@ -250,6 +252,15 @@ impl SimulationBuilder {
     /// Run the stability guard every `steps` steps (default 1; 0 switches it off).
     pub fn guard_interval(mut self, steps: u64) -> Self {
         self.guard_interval = steps;
+        self
+    }
+
+    /// Keep a copy of the positions and velocities of the last step that passed the stability
+    /// guard, for [`Simulation::last_good_state`] (default off). The copy costs 36 bytes per
+    /// particle and a copy of the state every guarded step; without it an
+    /// [`Error::Unstable`] still names the step, particle and quantity.
+    pub fn keep_last_good_state(mut self, keep: bool) -> Self {
+        self.keep_last_good = keep;
         self
     }
 
@@ -452,14 +463,16 @@ impl SimulationBuilder {
                 density: 0.0,
                 limits: Vec::new(),
             },
-            good: GoodState::default(),
+            good: self.keep_last_good.then(GoodState::default),
         };
         sim.report = sim.compute_report(sim.integrator.dt)?;
         sim.report.check()?;
         sim.compute_forces();
         sim.init_membrane_forces()?;
         let p = &sim.particles;
-        sim.good.record(0, &p.id, &p.position, &p.velocity);
+        if let Some(good) = sim.good.as_mut() {
+            good.record(0, &p.id, &p.position, &p.velocity);
+        }
         Ok(sim)
     }
 }
@@ -821,7 +834,9 @@ pub struct Simulation {
     counters: WorkCounters,
     pair_sums: PairSums,
     report: StabilityReport,
-    good: GoodState,
+    /// The last good state, if the builder was asked to keep it.
+    #[serde(default)]
+    good: Option<GoodState>,
 }
 
 impl Simulation {
@@ -902,9 +917,9 @@ impl Simulation {
         if self.guard_interval > 0 && self.step.is_multiple_of(self.guard_interval) {
             let t3 = Instant::now();
             let r = self.check_stability();
-            if r.is_ok() {
+            if let (true, Some(good)) = (r.is_ok(), self.good.as_mut()) {
                 let p = &self.particles;
-                self.good.record(self.step, &p.id, &p.position, &p.velocity);
+                good.record(self.step, &p.id, &p.position, &p.velocity);
             }
             self.timings.add(Stage::StabilityGuard, t3.elapsed());
             r?;
@@ -1242,10 +1257,11 @@ impl Simulation {
     }
 
     /// Positions and velocities of the last step that passed the stability guard (the build
-    /// state if the guard is off or no guard step has passed yet). After an
+    /// state if the guard is off or no guard step has passed yet), if the builder was asked to
+    /// keep them ([`SimulationBuilder::keep_last_good_state`]; `None` otherwise). After an
     /// [`Error::Unstable`], the particles hold the failed step; this holds the last good one.
-    pub fn last_good_state(&self) -> &GoodState {
-        &self.good
+    pub fn last_good_state(&self) -> Option<&GoodState> {
+        self.good.as_ref()
     }
 
     /// Changes the time step (e.g. after equilibrating a random start at a smaller one). The

@@ -236,7 +236,12 @@ fn unstable_run_reports_step_particle_quantity() {
     );
     let (b, s) = base();
     let b = b.interactions(InteractionMatrix::uniform(PairParams::new(2000.0, 4.5)));
-    let mut sim = b.fill(s, 6.0).dt(0.05).build().unwrap();
+    let mut sim = b
+        .fill(s, 6.0)
+        .dt(0.05)
+        .keep_last_good_state(true)
+        .build()
+        .unwrap();
     let err = sim.run(1000).unwrap_err();
     match err {
         Error::Unstable {
@@ -249,7 +254,7 @@ fn unstable_run_reports_step_particle_quantity() {
             assert!(["displacement", "velocity", "position", "force"].contains(&quantity));
             assert!(value.is_finite() || quantity != "displacement");
             // The last good state is the step before (guard every step), and finite.
-            let good = sim.last_good_state();
+            let good = sim.last_good_state().expect("kept");
             assert_eq!(good.step, step - 1);
             assert!(good.position.iter().all(|r| r.is_finite()));
             assert!(good.velocity.iter().all(|v| v.is_finite()));

@@ -272,3 +272,17 @@ fn walls_take_an_adaptive_force() {
         Err(Error::SceneFile { .. })
     ));
 }
+
+/// `[guard] keep_last_good = true` keeps the last good state; by default it is not kept.
+#[test]
+fn guard_keeps_the_last_good_state_on_request() {
+    let text = std::fs::read_to_string(scene_path("fluid.toml")).unwrap();
+    let plain = Scene::from_toml_str(&text).unwrap().build().unwrap();
+    assert!(plain.last_good_state().is_none());
+    let with = text.replace("[domain]\n", "[guard]\nkeep_last_good = true\n\n[domain]\n");
+    let mut sim = Scene::from_toml_str(&with).unwrap().build().unwrap();
+    sim.run(3).unwrap();
+    let good = sim.last_good_state().expect("kept");
+    assert_eq!(good.step, 3);
+    assert_eq!(good.position, sim.particles().positions());
+}

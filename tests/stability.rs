@@ -182,14 +182,15 @@ fn weak_friction_fluid_at_dt_005_runs() {
 /// `Error::Unstable` and the last good state is finite.
 #[test]
 fn huge_repulsion_is_reported_unstable() {
-    let mut sim = Fluid {
+    let fluid = Fluid {
         a: 2000.0,
         gamma: 4.5,
         dt: 0.05,
         ..Default::default()
-    }
-    .build()
-    .unwrap();
+    };
+    let rho = fluid.rho;
+    let (b, s) = fluid.builder();
+    let mut sim = b.fill(s, rho).keep_last_good_state(true).build().unwrap();
     let rep = sim.stability_report();
     assert!(rep.limits.iter().any(|l| !l.enforced && l.phase > 2.0));
     match sim.run(500) {
@@ -201,7 +202,7 @@ fn huge_repulsion_is_reported_unstable() {
         }) => {
             eprintln!("unstable at {step}: {quantity}; {hint}");
             assert!(hint.contains("stiffest effect"));
-            let g = sim.last_good_state();
+            let g = sim.last_good_state().expect("kept");
             assert_eq!(g.step, step - 1);
             assert!(g.position.iter().chain(&g.velocity).all(|v| v.is_finite()));
         }
@@ -532,6 +533,7 @@ fn overstretched_bonds_are_caught() {
         .interactions(m)
         .fill(plasma, 3.0)
         .cell(cell)
+        .keep_last_good_state(true)
         .build()
         .unwrap();
     match sim.step() {
@@ -546,7 +548,7 @@ fn overstretched_bonds_are_caught() {
             assert_eq!(step, 1);
             assert_eq!(quantity, "bond length");
             assert!(value > 2.0 * 0.4 * l);
-            assert_eq!(sim.last_good_state().step, 0);
+            assert_eq!(sim.last_good_state().expect("kept").step, 0);
         }
         other => panic!("expected Unstable, got {other:?}"),
     }
@@ -600,9 +602,16 @@ fn guard_interval_and_cost() {
     );
     assert!(share < 0.10, "guard share {share}");
     let (b, _) = short_channel().builder(rbc_shape()).unwrap();
-    let mut sim = b.guard_interval(10).build().unwrap();
+    let mut sim = b
+        .guard_interval(10)
+        .keep_last_good_state(true)
+        .build()
+        .unwrap();
     sim.run(35).unwrap();
-    assert_eq!(sim.last_good_state().step, 30);
+    assert_eq!(sim.last_good_state().expect("kept").step, 30);
+    // Not kept unless asked for.
+    let (b, _) = short_channel().builder(rbc_shape()).unwrap();
+    assert!(b.build().unwrap().last_good_state().is_none());
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -777,6 +786,7 @@ proptest! {
             .interactions(InteractionMatrix::uniform(PairParams::new(a, gamma)))
             .kt(kt).dt(dt).lambda(lambda).cutoff(cutoff).seed(seed)
             .fill(s, rho)
+            .keep_last_good_state(true)
             .build();
         match r {
             Err(Error::InvalidParameter { .. }) => {}
@@ -786,7 +796,7 @@ proptest! {
                     Ok(()) => assert_finite(&sim),
                     Err(Error::Unstable { value, quantity, .. }) => {
                         prop_assert!(value.is_finite() || quantity != "displacement");
-                        let g = sim.last_good_state();
+                        let g = sim.last_good_state().expect("kept");
                         prop_assert!(g.position.iter().chain(&g.velocity).all(|v| v.is_finite()));
                     }
                     Err(e) => prop_assert!(false, "unexpected run error {e}"),
