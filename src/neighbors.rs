@@ -74,8 +74,9 @@ impl CellGrid {
     /// Cells of side at least `min_side` over `domain`.
     pub fn new(domain: &Domain, min_side: Real) -> Self {
         let size = domain.size();
-        let nx = ((size.x / min_side).floor() as usize).max(1);
-        let ny = ((size.y / min_side).floor() as usize).max(1);
+        // At most 2^28 cells per axis (wider cells are still correct): indices fit an i32.
+        let nx = ((size.x / min_side).floor() as usize).clamp(1, 1 << 28);
+        let ny = ((size.y / min_side).floor() as usize).clamp(1, 1 << 28);
         Self {
             nx,
             ny,
@@ -125,8 +126,10 @@ impl CellGrid {
     /// edge cell; non-finite positions land in cell 0 and are caught by the stability guard).
     #[inline]
     pub fn cell_of(&self, p: Vector) -> usize {
-        let cx = ((p.x * self.inv_cell.x) as usize).min(self.nx - 1);
-        let cy = ((p.y * self.inv_cell.y) as usize).min(self.ny - 1);
+        // Through i32 (one conversion instruction; to usize it is a sequence): the same
+        // clamped truncation, NaN and negatives to 0.
+        let cx = ((p.x * self.inv_cell.x) as i32).clamp(0, self.nx as i32 - 1) as usize;
+        let cy = ((p.y * self.inv_cell.y) as i32).clamp(0, self.ny as i32 - 1) as usize;
         cy * self.nx + cx
     }
 
@@ -185,6 +188,15 @@ pub struct CellList {
     cell_start: Vec<u32>,
     cell_of: Vec<u32>,
     order: Vec<u32>,
+    /// The next free slot of each cell while filling `order` (kept between sorts).
+    #[serde(skip)]
+    fill: Vec<u32>,
+    /// Particles whose cell changed since the previous sort.
+    #[serde(skip)]
+    movers: Vec<u32>,
+    /// Cells whose particles may be out of id order after placing (the others kept theirs).
+    #[serde(skip)]
+    unsorted: Vec<bool>,
     #[serde(skip)]
     scratch: Scratch,
 }
@@ -198,6 +210,9 @@ impl CellList {
             cell_start: vec![0; cells + 1],
             cell_of: Vec::new(),
             order: Vec::new(),
+            fill: Vec::new(),
+            movers: Vec::new(),
+            unsorted: Vec::new(),
             scratch: Scratch::default(),
         }
     }
@@ -218,8 +233,17 @@ impl CellList {
         &self.cell_start
     }
 
+    /// Forgets the previous sort: the next [`sort`](Self::sort) places every particle (for
+    /// particles that are not in the order this list's previous sort left them).
+    pub(crate) fn forget(&mut self) {
+        self.cell_start.fill(0);
+    }
+
     /// Sorts `particles` in place by `(cell, id)` and records the cell ranges (a counting
-    /// sort, O(N), then an insertion sort by id inside each small cell). The cell indices,
+    /// sort, O(N), then an insertion sort by id inside each small cell). When the particles
+    /// are in the order of this list's previous sort (the simulation's case; otherwise call
+    /// [`forget`](Self::forget) first), only the particles that changed cell are moved and only
+    /// the cells that received one are re-sorted by id. The cell indices,
     /// the per-cell sorts and the permutation run in parallel for large systems; each is
     /// defined element by element (or cell by cell), so the order is the same for any split.
     pub(crate) fn sort(&mut self, particles: &mut Particles) {
@@ -241,28 +265,21 @@ impl CellList {
             self.cell_of
                 .extend(particles.position.iter().map(|&p| grid.cell_of(p) as u32));
         }
-        self.cell_start.clear();
-        self.cell_start.resize(cells + 1, 0);
-        for &c in &self.cell_of {
-            self.cell_start[c as usize + 1] += 1;
-        }
-        for c in 0..cells {
-            self.cell_start[c + 1] += self.cell_start[c];
-        }
-        self.order.clear();
-        self.order.resize(n, 0);
-        let mut fill: Vec<u32> = self.cell_start[..cells].to_vec();
-        for (k, &c) in self.cell_of.iter().enumerate() {
-            let slot = &mut fill[c as usize];
-            self.order[*slot as usize] = k as u32;
-            *slot += 1;
+        // Particles arrive sorted by the cells of the previous sort, and few change cell per
+        // step: only those movers are counted and placed one by one.
+        if !self.place_movers(n) {
+            self.place_all(n);
         }
         let ids = &particles.id;
         let starts = &self.cell_start;
+        let unsorted = &self.unsorted;
         // Sorts cells `cs` of `order`, whose slice `slice` starts at particle `starts[cs.start]`.
         let sort_cells = |cs: std::ops::Range<usize>, slice: &mut [u32]| {
             let base = starts[cs.start] as usize;
             for c in cs {
+                if !unsorted[c] {
+                    continue;
+                }
                 let r = starts[c] as usize - base..starts[c + 1] as usize - base;
                 let cell = &mut slice[r];
                 // Cells hold a handful of particles: insertion sort beats a general sort here.
@@ -305,6 +322,95 @@ impl CellList {
         if !already_sorted {
             particles.permute(&self.order, &mut self.scratch);
         }
+    }
+
+    /// Counting sort of every particle by `cell_of` into `order` and `cell_start` (the order
+    /// inside a cell is then fixed by the id sort).
+    fn place_all(&mut self, n: usize) {
+        let cells = self.grid.cell_count();
+        self.cell_start.clear();
+        self.cell_start.resize(cells + 1, 0);
+        for &c in &self.cell_of {
+            self.cell_start[c as usize + 1] += 1;
+        }
+        for c in 0..cells {
+            self.cell_start[c + 1] += self.cell_start[c];
+        }
+        self.order.clear();
+        self.order.resize(n, 0);
+        self.unsorted.clear();
+        self.unsorted.resize(cells, true);
+        self.fill.clear();
+        self.fill.extend_from_slice(&self.cell_start[..cells]);
+        for (k, &c) in self.cell_of.iter().enumerate() {
+            let slot = &mut self.fill[c as usize];
+            self.order[*slot as usize] = k as u32;
+            *slot += 1;
+        }
+    }
+
+    /// The same result as [`place_all`](Self::place_all) when the particles are still in the
+    /// storage order of the previous sort (`cell_start` describes it): each cell keeps the
+    /// particles that stayed, in their order, and receives the movers after them. Returns
+    /// `false`, touching nothing, when there is no previous sort to start from.
+    fn place_movers(&mut self, n: usize) -> bool {
+        let cells = self.grid.cell_count();
+        if self.cell_start.len() != cells + 1 || self.cell_start[cells] as usize != n {
+            return false;
+        }
+        // New counts: the old ones, minus each mover from its old cell, plus it to its new one.
+        self.movers.clear();
+        self.fill.clear();
+        self.fill.resize(cells, 0);
+        for c in 0..cells {
+            let (lo, hi) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
+            self.fill[c] += (hi - lo) as u32;
+            for k in lo..hi {
+                let to = self.cell_of[k] as usize;
+                if to != c {
+                    self.movers.push(k as u32);
+                    self.fill[c] -= 1;
+                    self.fill[to] += 1;
+                }
+            }
+        }
+        // New starts (exclusive prefix sum of the counts).
+        let mut sum = 0u32;
+        for f in &mut self.fill {
+            let count = *f;
+            *f = sum;
+            sum += count;
+        }
+        // Each cell's stayers, in their old order, from its new start; `fill` then points past
+        // them. Branch-free: every old particle is written, only stayers advance; a write past
+        // the stayers lands in a slot that a later write fills (one spare slot at the end).
+        self.order.clear();
+        self.order.resize(n + 1, 0);
+        for c in 0..cells {
+            let (lo, hi) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
+            let mut w = self.fill[c] as usize;
+            for k in lo..hi {
+                self.order[w] = k as u32;
+                w += (self.cell_of[k] as usize == c) as usize;
+            }
+            self.fill[c] = w as u32;
+        }
+        // The movers after the stayers of their new cell, which then needs its id sort (the
+        // stayers of a cell are a subsequence of its old, id-sorted particles).
+        self.unsorted.clear();
+        self.unsorted.resize(cells, false);
+        for &k in &self.movers {
+            let to = self.cell_of[k as usize] as usize;
+            let slot = &mut self.fill[to];
+            self.order[*slot as usize] = k;
+            *slot += 1;
+            self.unsorted[to] = true;
+        }
+        self.order.truncate(n);
+        // `fill[c]` is now the end of cell `c`.
+        self.cell_start[0] = 0;
+        self.cell_start[1..].copy_from_slice(&self.fill);
+        true
     }
 
     /// Calls `f(i, j, r_i - r_j)` once for every unordered pair `i < j` (storage indices) closer
@@ -380,4 +486,58 @@ pub fn brute_force_pairs(
         }
     }
     pairs
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::particles::{ParticleId, SpeciesId};
+    use proptest::prelude::*;
+
+    fn ids_and_starts(list: &CellList, p: &Particles) -> (Vec<u32>, Vec<u32>) {
+        (
+            p.id.iter().map(|i| i.0).collect(),
+            list.cell_starts().to_vec(),
+        )
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        /// Re-sorting after moves (the movers path) gives exactly the order and cell ranges of
+        /// sorting from scratch, for small steps, jumps across the box, and many sorts in a row.
+        #[test]
+        fn incremental_sort_equals_a_fresh_sort(
+            w in 1.5f64..9.0, h in 1.5f64..9.0, n in 0usize..300, seed in any::<u64>(),
+            jump in 0.0f64..1.0, rounds in 1usize..4,
+        ) {
+            let domain = Domain::periodic(w, h).unwrap();
+            let mut state = seed | 1;
+            let mut next = move || {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                (state >> 11) as f64 / (1u64 << 53) as f64
+            };
+            let mut p = Particles::default();
+            for k in 0..n {
+                // Ids not in storage order, as after an earlier sort.
+                let id = ((k * 7919) % n.max(1)) as u32;
+                p.push(ParticleId(id), SpeciesId(0), Vector::new(next() * w, next() * h), Vector::ZERO);
+            }
+            let mut list = CellList::new(CellGrid::new(&domain, 1.0));
+            list.sort(&mut p);
+            for _ in 0..rounds {
+                for r in &mut p.position {
+                    let step = if next() < jump * 0.1 { 5.0 } else { 0.3 };
+                    *r = domain.wrap(*r + Vector::new(next() - 0.5, next() - 0.5) * step);
+                }
+                let mut fresh = p.clone();
+                let mut fresh_list = CellList::new(CellGrid::new(&domain, 1.0));
+                fresh_list.sort(&mut fresh);
+                list.sort(&mut p);
+                prop_assert_eq!(ids_and_starts(&list, &p), ids_and_starts(&fresh_list, &fresh));
+                prop_assert_eq!(&p.position, &fresh.position);
+            }
+        }
+    }
 }

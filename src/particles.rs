@@ -117,14 +117,15 @@ impl Particles {
         self.species.retain(|_| (flags[k], k += 1).0);
     }
 
-    /// Reorders every per-particle field so that new index `k` holds old index `order[k]`.
+    /// Reorders every per-particle field so that new index `k` holds old index `order[k]`,
+    /// except the forces, which the caller recomputes after sorting (they are left as they
+    /// were, no longer matching their particles).
     ///
     /// `order` must be a permutation of `0..len()`; `scratch` is reused between calls.
     pub(crate) fn permute(&mut self, order: &[u32], scratch: &mut Scratch) {
         debug_assert_eq!(order.len(), self.len());
         permute_field(&mut self.position, order, &mut scratch.vectors);
         permute_field(&mut self.velocity, order, &mut scratch.vectors);
-        permute_field(&mut self.force, order, &mut scratch.vectors);
         if !self.predicted_velocity.is_empty() {
             permute_field(&mut self.predicted_velocity, order, &mut scratch.vectors);
         }
@@ -154,7 +155,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn permute_moves_all_fields_together() {
+    fn permute_moves_all_fields_but_the_forces_together() {
         let mut p = Particles::default();
         for k in 0..5u32 {
             let f = k as f64;
@@ -164,7 +165,6 @@ mod tests {
                 Vector::new(f, 0.0),
                 Vector::new(0.0, f),
             );
-            p.force[k as usize] = Vector::splat(f);
         }
         let mut s = Scratch::default();
         p.permute(&[3, 1, 4, 0, 2], &mut s);
@@ -172,7 +172,6 @@ mod tests {
             let f = p.id[k].0 as f64;
             assert_eq!(p.position[k].x, f);
             assert_eq!(p.velocity[k].y, f);
-            assert_eq!(p.force[k].x, f);
             assert_eq!(p.species[k].0 as u32, p.id[k].0 % 2);
         }
         assert_eq!(p.id[0], ParticleId(3));

@@ -77,6 +77,9 @@ pub struct SimulationBuilder {
     keep_last_good: bool,
 }
 
+/// Most cells the pair search may use (4 bytes each, and cell indices fit an `i32`).
+pub const MAX_CELLS: usize = 1 << 28;
+
 impl Default for SimulationBuilder {
     fn default() -> Self {
         Self {
@@ -385,7 +388,19 @@ impl SimulationBuilder {
             .iter()
             .map(|(_, s)| if s.mobile { 1.0 / s.mass } else { 0.0 })
             .collect();
-        let cell_list = CellList::new(CellGrid::new(&domain, self.cutoff));
+        let grid = CellGrid::new(&domain, self.cutoff);
+        if grid.cell_count() > MAX_CELLS {
+            return Err(Error::invalid(
+                "domain",
+                format!("{} x {}", domain.size().x, domain.size().y),
+                format!(
+                    "needs {} cells of side r_c = {} for the pair search; at most {MAX_CELLS}",
+                    grid.cell_count(),
+                    self.cutoff
+                ),
+            ));
+        }
+        let cell_list = CellList::new(grid);
         let mut is_membrane = vec![false; self.species.len()];
         for c in &cells {
             is_membrane[c.membrane.index()] = true;
@@ -847,6 +862,22 @@ impl Simulation {
 
     /// Advances one time step (see the module docs for the stage order).
     pub fn step(&mut self) -> Result<()> {
+        self.in_pool(Self::advance)
+    }
+
+    /// Runs `f` on a worker thread of the pool when there is more than one thread: the step's
+    /// parallel stages then start from inside the pool instead of each handing work over from
+    /// the caller's thread and waking it afterwards (two thread wake-ups per stage).
+    fn in_pool<R: Send>(&mut self, f: impl FnOnce(&mut Self) -> R + Send) -> R {
+        #[cfg(feature = "parallel")]
+        if crate::parallel::thread_count() > 1 && rayon::current_thread_index().is_none() {
+            return rayon::scope(|_| f(self));
+        }
+        f(self)
+    }
+
+    /// One time step, on whatever thread calls it.
+    fn advance(&mut self) -> Result<()> {
         let t0 = Instant::now();
         let p = &mut self.particles;
         if !self.cells.is_empty() {
@@ -929,10 +960,12 @@ impl Simulation {
 
     /// Advances `steps` time steps, stopping at the first error.
     pub fn run(&mut self, steps: u64) -> Result<()> {
-        for _ in 0..steps {
-            self.step()?;
-        }
-        Ok(())
+        self.in_pool(|sim| {
+            for _ in 0..steps {
+                sim.advance()?;
+            }
+            Ok(())
+        })
     }
 
     /// Re-evaluates every force of the current state (idempotent: same step, same noise). Steps

@@ -49,6 +49,7 @@ impl RadialDistribution {
     pub fn sample(&mut self, particles: &Particles) {
         // Sort a copy so the caller's storage order is untouched.
         self.scratch.clone_from(particles);
+        self.cells.forget();
         self.cells.sort(&mut self.scratch);
         let nb = self.bins.len();
         let scale = nb as Real / self.r_max;
