@@ -160,6 +160,59 @@ pub(crate) fn kick(
     kick_chunk(vv, inv_mass, species, velocity, force);
 }
 
+/// [`kick`], and in the same pass the stability guard's particle test: `true` if every
+/// position, velocity and force is finite and every `|v dt|` is at most `max_step` (one pass
+/// over the particles instead of two).
+pub(crate) fn kick_checked(
+    vv: &VelocityVerlet,
+    inv_mass: &[Real],
+    species: &[SpeciesId],
+    position: &[Vector],
+    velocity: &mut [Vector],
+    force: &[Vector],
+    max_step: Real,
+) -> bool {
+    #[cfg(feature = "parallel")]
+    if crate::parallel::split(velocity.len()) {
+        use crate::parallel::CHUNK;
+        use rayon::prelude::*;
+        return velocity
+            .par_chunks_mut(CHUNK)
+            .zip(force.par_chunks(CHUNK))
+            .zip(species.par_chunks(CHUNK))
+            .zip(position.par_chunks(CHUNK))
+            .map(|(((v, f), s), r)| kick_checked_chunk(vv, inv_mass, s, r, v, f, max_step))
+            .reduce(|| true, |a, b| a && b);
+    }
+    kick_checked_chunk(vv, inv_mass, species, position, velocity, force, max_step)
+}
+
+fn kick_checked_chunk(
+    vv: &VelocityVerlet,
+    inv_mass: &[Real],
+    species: &[SpeciesId],
+    position: &[Vector],
+    velocity: &mut [Vector],
+    force: &[Vector],
+    max_step: Real,
+) -> bool {
+    let half = 0.5 * vv.dt;
+    // Branch-free: `0 x` is 0 for a finite x and NaN otherwise, and a NaN stays in the sum;
+    // the largest step is compared once at the end (a NaN velocity is caught by the sum).
+    let mut not_finite = Vector::ZERO;
+    let mut largest = 0.0 as Real;
+    for k in 0..velocity.len() {
+        let im = inv_mass[species[k].index()];
+        if im != 0.0 {
+            velocity[k] += force[k] * (half * im);
+        }
+        let (r, v, f) = (position[k], velocity[k], force[k]);
+        not_finite += (r + v + f) * 0.0;
+        largest = largest.max((v * vv.dt).length_squared());
+    }
+    not_finite == Vector::ZERO && largest <= max_step * max_step
+}
+
 fn kick_chunk(
     vv: &VelocityVerlet,
     inv_mass: &[Real],

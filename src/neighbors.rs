@@ -358,21 +358,70 @@ impl CellList {
         if self.cell_start.len() != cells + 1 || self.cell_start[cells] as usize != n {
             return false;
         }
-        // New counts: the old ones, minus each mover from its old cell, plus it to its new one.
-        self.movers.clear();
+        let starts = &self.cell_start;
+        let cell_of = &self.cell_of;
+        // Groups of cells of about `CHUNK` particles (one group without threads); each group
+        // reads its old cells and writes only its own cells' entries.
+        #[cfg(feature = "parallel")]
+        let per_group = if crate::parallel::split(n) {
+            (crate::parallel::CHUNK * cells / n.max(1)).max(1)
+        } else {
+            cells.max(1)
+        };
+        #[cfg(not(feature = "parallel"))]
+        let per_group = cells.max(1);
+        let groups: Vec<std::ops::Range<usize>> = (0..cells)
+            .step_by(per_group)
+            .map(|g| g..(g + per_group).min(cells))
+            .collect();
+
+        // Counts without the arrivals (old count minus leavers), and the movers in storage
+        // order (groups in order, each ascending).
         self.fill.clear();
         self.fill.resize(cells, 0);
-        for c in 0..cells {
-            let (lo, hi) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
-            self.fill[c] += (hi - lo) as u32;
-            for k in lo..hi {
-                let to = self.cell_of[k] as usize;
-                if to != c {
-                    self.movers.push(k as u32);
-                    self.fill[c] -= 1;
-                    self.fill[to] += 1;
+        let mut fill_parts = split_by_groups(&mut self.fill, &groups);
+        let leavers = |(cs, fill): (&std::ops::Range<usize>, &mut &mut [u32])| {
+            let mut movers = Vec::new();
+            for (c, f) in cs.clone().zip(fill.iter_mut()) {
+                let (lo, hi) = (starts[c] as usize, starts[c + 1] as usize);
+                *f = (hi - lo) as u32;
+                for (k, &to) in (lo..hi).zip(&cell_of[lo..hi]) {
+                    if to as usize != c {
+                        movers.push(k as u32);
+                        *f -= 1;
+                    }
                 }
             }
+            movers
+        };
+        #[cfg(feature = "parallel")]
+        let movers: Vec<Vec<u32>> = if groups.len() > 1 {
+            use rayon::prelude::*;
+            groups
+                .par_iter()
+                .zip(fill_parts.par_iter_mut())
+                .map(leavers)
+                .collect()
+        } else {
+            groups
+                .iter()
+                .zip(fill_parts.iter_mut())
+                .map(leavers)
+                .collect()
+        };
+        #[cfg(not(feature = "parallel"))]
+        let movers: Vec<Vec<u32>> = groups
+            .iter()
+            .zip(fill_parts.iter_mut())
+            .map(leavers)
+            .collect();
+        drop(fill_parts);
+        self.movers.clear();
+        for m in &movers {
+            self.movers.extend_from_slice(m);
+        }
+        for &k in &self.movers {
+            self.fill[cell_of[k as usize] as usize] += 1;
         }
         // New starts (exclusive prefix sum of the counts).
         let mut sum = 0u32;
@@ -381,32 +430,59 @@ impl CellList {
             *f = sum;
             sum += count;
         }
-        // Each cell's stayers, in their old order, from its new start; `fill` then points past
-        // them. Branch-free: every old particle is written, only stayers advance; a write past
-        // the stayers lands in a slot that a later write fills (one spare slot at the end).
+        // Each cell's stayers, in their old order, from its new start (`place_stayers`).
         self.order.clear();
-        self.order.resize(n + 1, 0);
-        for c in 0..cells {
-            let (lo, hi) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
-            let mut w = self.fill[c] as usize;
-            for k in lo..hi {
-                self.order[w] = k as u32;
-                w += (self.cell_of[k] as usize == c) as usize;
-            }
-            self.fill[c] = w as u32;
+        self.order.resize(n, 0);
+        let new_start: Vec<usize> = groups
+            .iter()
+            .map(|cs| self.fill[cs.start] as usize)
+            .chain(std::iter::once(n))
+            .collect();
+        let mut order_parts = Vec::with_capacity(groups.len());
+        let mut rest: &mut [u32] = &mut self.order;
+        for w in new_start.windows(2) {
+            let (head, tail) = std::mem::take(&mut rest).split_at_mut(w[1] - w[0]);
+            order_parts.push((w[0], head));
+            rest = tail;
         }
+        let mut fill_parts = split_by_groups(&mut self.fill, &groups);
+        let stayers =
+            |((cs, fill), (base, order)): ((&Cells, &mut &mut [u32]), &mut GroupOrder)| {
+                place_stayers(cs.clone(), starts, cell_of, fill, *base, order);
+            };
+        #[cfg(feature = "parallel")]
+        if groups.len() > 1 {
+            use rayon::prelude::*;
+            groups
+                .par_iter()
+                .zip(fill_parts.par_iter_mut())
+                .zip(order_parts.par_iter_mut())
+                .for_each(stayers);
+        } else {
+            groups
+                .iter()
+                .zip(fill_parts.iter_mut())
+                .zip(order_parts.iter_mut())
+                .for_each(stayers);
+        }
+        #[cfg(not(feature = "parallel"))]
+        groups
+            .iter()
+            .zip(fill_parts.iter_mut())
+            .zip(order_parts.iter_mut())
+            .for_each(stayers);
+        drop(fill_parts);
         // The movers after the stayers of their new cell, which then needs its id sort (the
         // stayers of a cell are a subsequence of its old, id-sorted particles).
         self.unsorted.clear();
         self.unsorted.resize(cells, false);
         for &k in &self.movers {
-            let to = self.cell_of[k as usize] as usize;
+            let to = cell_of[k as usize] as usize;
             let slot = &mut self.fill[to];
             self.order[*slot as usize] = k;
             *slot += 1;
             self.unsorted[to] = true;
         }
-        self.order.truncate(n);
         // `fill[c]` is now the end of cell `c`.
         self.cell_start[0] = 0;
         self.cell_start[1..].copy_from_slice(&self.fill);
@@ -439,6 +515,52 @@ impl CellList {
             }
         }
     }
+}
+
+/// A range of cells.
+type Cells = std::ops::Range<usize>;
+
+/// A group's slice of the new order and the index of its first entry.
+type GroupOrder<'a> = (usize, &'a mut [u32]);
+
+/// The stayers of cells `cs` (old ranges from `starts`) into `order` (global index `base` at
+/// its start) from the new starts in `fill`, which then point past them. Every old particle
+/// is written and only stayers advance: a write past the stayers lands in a slot a later
+/// write fills, or past the slice and is dropped.
+fn place_stayers(
+    cs: Cells,
+    starts: &[u32],
+    cell_of: &[u32],
+    fill: &mut [u32],
+    base: usize,
+    order: &mut [u32],
+) {
+    for (c, f) in cs.zip(fill.iter_mut()) {
+        let (lo, hi) = (starts[c] as usize, starts[c + 1] as usize);
+        let mut w = *f as usize - base;
+        for (k, &to) in (lo..hi).zip(&cell_of[lo..hi]) {
+            if let Some(slot) = order.get_mut(w) {
+                *slot = k as u32;
+            }
+            w += (to as usize == c) as usize;
+        }
+        *f = (w + base) as u32;
+    }
+}
+
+/// `data` (one entry per cell) cut into the slices of consecutive cell groups.
+fn split_by_groups<'a>(
+    data: &'a mut [u32],
+    groups: &[std::ops::Range<usize>],
+) -> Vec<&'a mut [u32]> {
+    let mut parts = Vec::with_capacity(groups.len());
+    let mut rest = data;
+    for cs in groups {
+        let (head, tail) = std::mem::take(&mut rest).split_at_mut(cs.len());
+        parts.push(head);
+        rest = tail;
+    }
+    parts
 }
 
 /// Every pair `i < j` (indices into `positions`) closer than `cutoff`, found with a cell list.
@@ -499,6 +621,51 @@ mod tests {
             p.id.iter().map(|i| i.0).collect(),
             list.cell_starts().to_vec(),
         )
+    }
+
+    /// Moves every particle a little (and one in fifty far), re-sorts incrementally and from
+    /// scratch, and requires the same ids in storage order and the same cell ranges.
+    fn check_incremental(domain: &Domain, p: &mut Particles, list: &mut CellList, seed: u64) {
+        let mut state = seed | 1;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for r in &mut p.position {
+            let step = if next() < 0.02 { 5.0 } else { 0.3 };
+            *r = domain.wrap(*r + Vector::new(next() - 0.5, next() - 0.5) * step);
+        }
+        let mut fresh = p.clone();
+        let mut fresh_list = CellList::new(CellGrid::new(domain, 1.0));
+        fresh_list.sort(&mut fresh);
+        list.sort(p);
+        assert_eq!(ids_and_starts(list, p), ids_and_starts(&fresh_list, &fresh));
+        assert_eq!(p.position, fresh.position);
+    }
+
+    /// The parallel path of the incremental sort (large enough to be split into groups when
+    /// the pool has more than one thread, as on a two-core machine).
+    #[test]
+    fn incremental_sort_of_a_large_system_equals_a_fresh_sort() {
+        let domain = Domain::periodic(60.0, 60.0).unwrap();
+        let mut p = Particles::default();
+        let n = 21_600u32;
+        for k in 0..n {
+            let (x, y) = ((k * 37 % 600) as f64 / 10.0, (k * 101 % 599) as f64 / 9.99);
+            p.push(
+                ParticleId(n - 1 - k),
+                SpeciesId(0),
+                domain.wrap(Vector::new(x, y)),
+                Vector::ZERO,
+            );
+        }
+        let mut list = CellList::new(CellGrid::new(&domain, 1.0));
+        list.sort(&mut p);
+        for seed in 1..4 {
+            check_incremental(&domain, &mut p, &mut list, seed);
+        }
     }
 
     proptest! {

@@ -936,18 +936,33 @@ impl Simulation {
         self.compute_forces();
         let t2 = Instant::now();
         let p = &mut self.particles;
-        integrator::kick(
-            &self.integrator,
-            &self.inv_mass,
-            &p.species,
-            &mut p.velocity,
-            &p.force,
-        );
+        let guarded = self.guard_interval > 0 && self.step.is_multiple_of(self.guard_interval);
+        // On a guarded step the kick also runs the guard's particle test.
+        let particles_fine = if guarded {
+            integrator::kick_checked(
+                &self.integrator,
+                &self.inv_mass,
+                &p.species,
+                &p.position,
+                &mut p.velocity,
+                &p.force,
+                self.max_displacement,
+            )
+        } else {
+            integrator::kick(
+                &self.integrator,
+                &self.inv_mass,
+                &p.species,
+                &mut p.velocity,
+                &p.force,
+            );
+            true
+        };
         self.timings.add(Stage::Integrate, t2.elapsed());
         self.counters.steps += 1;
-        if self.guard_interval > 0 && self.step.is_multiple_of(self.guard_interval) {
+        if guarded {
             let t3 = Instant::now();
-            let r = self.check_stability();
+            let r = self.check_stability(particles_fine);
             if let (true, Some(good)) = (r.is_ok(), self.good.as_mut()) {
                 let p = &self.particles;
                 good.record(self.step, &p.id, &p.position, &p.velocity);
@@ -1122,19 +1137,14 @@ impl Simulation {
         self.timings.add(Stage::Barrier, t0.elapsed());
     }
 
-    fn check_stability(&self) -> Result<()> {
+    /// The guard's checks; `particles_fine` is the particle test the closing kick ran (see
+    /// [`integrator::kick_checked`]). If it failed, the first bad particle is searched in
+    /// storage order.
+    fn check_stability(&self, particles_fine: bool) -> Result<()> {
         let p = &self.particles;
         let dt = self.integrator.dt;
         let limit = self.max_displacement;
-        // All fine (the usual case) is checked in parallel; otherwise the first bad particle
-        // is searched in storage order.
-        let fine = crate::parallel::all(&p.position, |k, r| {
-            r.is_finite()
-                && p.velocity[k].is_finite()
-                && p.force[k].is_finite()
-                && (p.velocity[k] * dt).length_squared() <= limit * limit
-        });
-        for k in 0..if fine { 0 } else { p.len() } {
+        for k in 0..if particles_fine { 0 } else { p.len() } {
             let (quantity, value) = if !p.position[k].is_finite() {
                 ("position", p.position[k].length())
             } else if !p.velocity[k].is_finite() {

@@ -585,8 +585,9 @@ fn folding_membrane_is_caught() {
     }
 }
 
-/// Case 28. Guard every 10 steps: the last good state is a multiple of 10; the guard's share
-/// of the step time is printed (docs/validation.md).
+/// Case 28. Guard every 10 steps: the last good state is a multiple of 10. The guard's share
+/// of the step time is printed for docs/validation.md, not asserted: a timing share is a
+/// benchmark quantity, and under the test harness's concurrent tests it measures the load.
 #[test]
 fn guard_interval_and_cost() {
     let (b, _) = short_channel().builder(rbc_shape()).unwrap();
@@ -600,7 +601,6 @@ fn guard_interval_and_cost() {
         t.total().as_secs_f64() * 1e3 / 200.0,
         100.0 * share
     );
-    assert!(share < 0.10, "guard share {share}");
     let (b, _) = short_channel().builder(rbc_shape()).unwrap();
     let mut sim = b
         .guard_interval(10)
