@@ -140,6 +140,18 @@ impl CellGrid {
     /// entry with the negated shift).
     #[inline]
     pub fn half_stencil(&self, c: usize) -> Stencil {
+        let (cx, cy) = (c % self.nx, c / self.nx);
+        if cx >= 1 && cx + 1 < self.nx && cy + 1 < self.ny {
+            // Inside the grid: no wrap and no repeated cell, the entries `stencil_of` gives.
+            let entry = |cell: usize| StencilEntry {
+                cell: cell as u32,
+                shift: Vector::ZERO,
+            };
+            let up = c + self.nx;
+            let mut entries = [entry(0); 9];
+            entries[..4].copy_from_slice(&[entry(c + 1), entry(up - 1), entry(up), entry(up + 1)]);
+            return Stencil { entries, len: 4 };
+        }
         self.stencil_of(c, &[(1, 0), (-1, 1), (0, 1), (1, 1)])
     }
 
@@ -643,6 +655,22 @@ mod tests {
         list.sort(p);
         assert_eq!(ids_and_starts(list, p), ids_and_starts(&fresh_list, &fresh));
         assert_eq!(p.position, fresh.position);
+    }
+
+    /// The half stencil's shortcut for inner cells gives the general construction's entries.
+    #[test]
+    fn inner_half_stencils_equal_the_general_ones() {
+        for (w, h, periodic) in [
+            (5.5, 4.2, [true, true]),
+            (7.0, 3.0, [false, true]),
+            (3.2, 6.0, [true, false]),
+        ] {
+            let grid = CellGrid::new(&Domain::new(w, h, periodic).unwrap(), 1.0);
+            for c in 0..grid.cell_count() {
+                let general = grid.stencil_of(c, &[(1, 0), (-1, 1), (0, 1), (1, 1)]);
+                assert_eq!(&*grid.half_stencil(c), &*general, "cell {c} of {w} x {h}");
+            }
+        }
     }
 
     /// The parallel path of the incremental sort (large enough to be split into groups when

@@ -182,6 +182,17 @@ pub(crate) fn for_each_mut<T: Send>(data: &mut [T], f: impl Fn(&mut T) + Sync + 
     data.iter_mut().for_each(f);
 }
 
+/// Sets every element of `data` to `value` (in parallel when large).
+pub(crate) fn fill<T: Copy + Send + Sync>(data: &mut [T], value: T) {
+    #[cfg(feature = "parallel")]
+    if split(data.len()) {
+        use rayon::prelude::*;
+        data.par_chunks_mut(CHUNK).for_each(|c| c.fill(value));
+        return;
+    }
+    data.fill(value);
+}
+
 /// `dst` becomes a copy of `src` (in parallel when large).
 pub(crate) fn copy_into<T: Copy + Send + Sync>(dst: &mut Vec<T>, src: &[T]) {
     #[cfg(feature = "parallel")]

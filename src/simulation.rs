@@ -1000,7 +1000,7 @@ impl Simulation {
         self.timings.add(Stage::CellList, t1 - t0);
 
         let p = &mut self.particles;
-        crate::parallel::for_each_mut(&mut p.force, |f| *f = Vector::ZERO);
+        crate::parallel::fill(&mut p.force, Vector::ZERO);
         let velocity = if p.predicted_velocity.is_empty() {
             &p.velocity
         } else {
