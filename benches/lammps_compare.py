@@ -238,6 +238,39 @@ def fmt_rate(x: float | None) -> str:
     return "n/a" if x is None else f"{x / 1e6:.3f} M"
 
 
+def median(xs: list[float]) -> float:
+    xs = sorted(xs)
+    m = len(xs) // 2
+    return xs[m] if len(xs) % 2 else 0.5 * (xs[m - 1] + xs[m])
+
+
+def print_medians(rows: list[dict], threads_list: list[int]) -> None:
+    """Medians over rounds: dpd-rbc / LAMMPS per thread count, and each code's speed-up from
+    the first thread count to the others, taken within each round (runs side by side)."""
+    print()
+    print("Medians over rounds (each ratio taken within one round, then the median; min-max in brackets):")
+    print()
+    print("| particles | threads | dpd-rbc / LAMMPS | LAMMPS speed-up | dpd-rbc speed-up |")
+    print("|---|---|---|---|---|")
+    rate = lambda r, code: (r[code] or {}).get("particle_steps_per_second")
+    for n in sorted({r["atoms"] for r in rows}):
+        for t in threads_list:
+            ratios, lam_up, rs_up = [], [], []
+            for k in sorted({r["round"] for r in rows if r["atoms"] == n}):
+                this = [r for r in rows if r["atoms"] == n and r["round"] == k]
+                cur = next((r for r in this if r["threads"] == t), None)
+                base = next((r for r in this if r["threads"] == threads_list[0]), None)
+                if cur and rate(cur, "dpd_rbc") and rate(cur, "lammps"):
+                    ratios.append(rate(cur, "dpd_rbc") / rate(cur, "lammps"))
+                if cur and base and t != threads_list[0]:
+                    if rate(cur, "lammps") and rate(base, "lammps"):
+                        lam_up.append(rate(cur, "lammps") / rate(base, "lammps"))
+                    if rate(cur, "dpd_rbc") and rate(base, "dpd_rbc"):
+                        rs_up.append(rate(cur, "dpd_rbc") / rate(base, "dpd_rbc"))
+            cell = lambda xs: f"{median(xs):.2f} [{min(xs):.2f}-{max(xs):.2f}]" if xs else "-"
+            print(f"| {n} | {t} | {cell(ratios)} | {cell(lam_up)} | {cell(rs_up)} |")
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("lmp_pos", nargs="?", metavar="LMP", help="LAMMPS binary (else $LMP, else lmp on PATH)")
@@ -251,6 +284,13 @@ def main() -> int:
     ap.add_argument("--min-steps", type=int, default=50, help="lower bound on auto step counts (default 50)")
     ap.add_argument("--no-rust", action="store_true", help="run LAMMPS only")
     ap.add_argument("--json-out", help="also write all raw results to this JSON file")
+    ap.add_argument(
+        "--repeat",
+        type=int,
+        default=1,
+        help="run every (size, threads) K times, the thread counts interleaved in each round, "
+        "and report medians of the ratios (default 1)",
+    )
     args = ap.parse_args()
 
     lmp = find_lammps(args.lmp or args.lmp_pos)
@@ -273,40 +313,41 @@ def main() -> int:
         log(rust_msg)
 
     rows = []
-    for n in sizes:
+    rounds = [(n, k, t) for n in sizes for k in range(max(1, args.repeat)) for t in threads_list]
+    for n, k, t in rounds:
         side = max(2, round(math.sqrt(n / DENSITY)))
         natoms = round(DENSITY * side * side)
-        for t in threads_list:
-            if args.steps:
-                steps = args.steps
-            else:
-                steps = math.ceil(target * ASSUMED_RATE_PER_THREAD * t / natoms / 50) * 50
-                steps = max(args.min_steps, steps)
-            log(f"N={natoms} ({side}x{side}) threads={t} steps={steps}: LAMMPS ...")
-            lam = run_lammps(lmp, side, t, neq, steps)
-            log(f"  LAMMPS {lam['particle_steps_per_second']:.4g} particle-steps/s (loop {lam['loop_time_s']:.2f} s)")
-            rust = None
-            rust_err = None
-            if rust_ok:
-                log("  dpd-rbc ...")
-                try:
-                    rust = run_rust(side, t, neq, steps)
-                    log(f"  dpd-rbc {rust['particle_steps_per_second']:.4g} particle-steps/s")
-                except RuntimeError as e:
-                    rust_err = str(e)
-                    log(f"  dpd-rbc run failed: {rust_err}")
-            rows.append(
-                {
-                    "atoms": natoms,
-                    "side": side,
-                    "threads": t,
-                    "steps": steps,
-                    "equilibrate": neq,
-                    "lammps": lam,
-                    "dpd_rbc": rust,
-                    "dpd_rbc_error": rust_err,
-                }
-            )
+        if args.steps:
+            steps = args.steps
+        else:
+            steps = math.ceil(target * ASSUMED_RATE_PER_THREAD * t / natoms / 50) * 50
+            steps = max(args.min_steps, steps)
+        log(f"N={natoms} ({side}x{side}) threads={t} steps={steps}: LAMMPS ...")
+        lam = run_lammps(lmp, side, t, neq, steps)
+        log(f"  LAMMPS {lam['particle_steps_per_second']:.4g} particle-steps/s (loop {lam['loop_time_s']:.2f} s)")
+        rust = None
+        rust_err = None
+        if rust_ok:
+            log("  dpd-rbc ...")
+            try:
+                rust = run_rust(side, t, neq, steps)
+                log(f"  dpd-rbc {rust['particle_steps_per_second']:.4g} particle-steps/s")
+            except RuntimeError as e:
+                rust_err = str(e)
+                log(f"  dpd-rbc run failed: {rust_err}")
+        rows.append(
+            {
+                "round": k,
+                "atoms": natoms,
+                "side": side,
+                "threads": t,
+                "steps": steps,
+                "equilibrate": neq,
+                "lammps": lam,
+                "dpd_rbc": rust,
+                "dpd_rbc_error": rust_err,
+            }
+        )
 
     print()
     print(f"2-D DPD fluid, rho = {DENSITY:g}, a = {A_CONS:g}, gamma = {GAMMA:g}, kT = 1, r_c = 1, dt = {DT:g}")
@@ -324,6 +365,8 @@ def main() -> int:
             f"| {r['atoms']} ({r['side']}x{r['side']}) | {r['threads']} | {r['steps']} | "
             f"{fmt_rate(lam_rate)} | {fmt_rate(rs_rate)} | {ratio} |"
         )
+    if args.repeat > 1:
+        print_medians(rows, threads_list)
     if args.json_out:
         Path(args.json_out).write_text(json.dumps({"lammps": lmp, "lammps_version": info, "rows": rows}, indent=2))
     return 0
