@@ -75,6 +75,8 @@ fn plasma_box(
         .dt(dt)
         .lambda(lambda)
         .seed(seed)
+        // The pressure is sampled every step: sum the virial in the step's own pair loop.
+        .track_virial(true)
         .fill(s, rho))
 }
 

@@ -10,6 +10,15 @@ use crate::dpd::{DpdPairForces, HalfOut, PairInput, PairSums};
 use crate::math::Vector;
 use crate::neighbors::CellList;
 
+/// Which terms the pair loop evaluates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Kernel {
+    /// Every term the scene holds (the step's forces).
+    Full,
+    /// The conservative force alone (its virial on demand).
+    ConservativeOnly,
+}
+
 /// Runs the DPD pair loop over all cells with the half stencil (each pair once), adding into
 /// `force`.
 ///
@@ -24,6 +33,7 @@ pub(crate) fn pair_forces(
     input: &PairInput<'_>,
     list: &CellList,
     force: &mut [Vector],
+    kernel: Kernel,
 ) -> PairSums {
     let (nx, ny) = list.grid().dims();
     let wraps = list.grid().wraps_y();
@@ -80,7 +90,17 @@ pub(crate) fn pair_forces(
         let run = |(r, mut out): (usize, HalfOut<'_>)| {
             (
                 r,
-                dpd.accumulate_half(input, list, r * nx..(r + 1) * nx, &mut out),
+                match kernel {
+                    Kernel::Full => {
+                        dpd.accumulate_half(input, list, r * nx..(r + 1) * nx, &mut out)
+                    }
+                    Kernel::ConservativeOnly => dpd.accumulate_half_conservative(
+                        input,
+                        list,
+                        r * nx..(r + 1) * nx,
+                        &mut out,
+                    ),
+                },
             )
         };
         // One thread: no hand-off to the pool (a wake-up per phase).
@@ -329,13 +349,14 @@ mod tests {
                 id: &p.id,
                 species: &p.species,
                 frozen: &[],
+                virial: true,
                 noise: StepNoise::new(Seed(9), 4),
                 inv_sqrt_dt: 10.0,
             };
             let mut full = vec![Vector::ZERO; p.len()];
             let mut half = vec![Vector::ZERO; p.len()];
             let sf = pair_forces_full(&dpd, &input, &list, &mut full);
-            let sh = pair_forces(&dpd, &input, &list, &mut half);
+            let sh = pair_forces(&dpd, &input, &list, &mut half, Kernel::Full);
             assert_eq!(sf.pair_evaluations, sh.pair_evaluations, "{w} x {h}");
             let scale = full.iter().map(|f| f.length()).fold(1.0, f64::max);
             for (f, g) in full.iter().zip(&half) {

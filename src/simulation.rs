@@ -75,6 +75,7 @@ pub struct SimulationBuilder {
     max_displacement: Real,
     guard_interval: u64,
     keep_last_good: bool,
+    track_virial: bool,
 }
 
 /// Most cells the pair search may use (4 bytes each, and cell indices fit an `i32`).
@@ -98,6 +99,7 @@ impl Default for SimulationBuilder {
             max_displacement: 0.25,
             guard_interval: 1,
             keep_last_good: false,
+            track_virial: false,
         }
     }
 }
@@ -264,6 +266,16 @@ impl SimulationBuilder {
     /// [`Error::Unstable`] still names the step, particle and quantity.
     pub fn keep_last_good_state(mut self, keep: bool) -> Self {
         self.keep_last_good = keep;
+        self
+    }
+
+    /// Sum the pair virials in every force evaluation (default off), for
+    /// [`Simulation::pair_sums`] and a [`Simulation::pressure`] that costs nothing extra.
+    /// Without it the pair loop skips them (about a tenth of its time) and `pressure()`
+    /// computes the conservative virial of the current positions when asked: the same value,
+    /// at the cost of a pair pass. Sampling the pressure every step, turn this on.
+    pub fn track_virial(mut self, track: bool) -> Self {
+        self.track_virial = track;
         self
     }
 
@@ -479,6 +491,7 @@ impl SimulationBuilder {
                 limits: Vec::new(),
             },
             good: self.keep_last_good.then(GoodState::default),
+            track_virial: self.track_virial,
         };
         sim.report = sim.compute_report(sim.integrator.dt)?;
         sim.report.check()?;
@@ -852,6 +865,9 @@ pub struct Simulation {
     /// The last good state, if the builder was asked to keep it.
     #[serde(default)]
     good: Option<GoodState>,
+    /// Whether every force evaluation sums the virials.
+    #[serde(default)]
+    track_virial: bool,
 }
 
 impl Simulation {
@@ -1015,8 +1031,15 @@ impl Simulation {
             frozen: &frozen,
             noise: StepNoise::new(self.seed, self.step),
             inv_sqrt_dt: 1.0 / self.integrator.dt.sqrt(),
+            virial: self.track_virial,
         };
-        let sums = crate::parallel::pair_forces(&self.dpd, &input, &self.cell_list, &mut p.force);
+        let sums = crate::parallel::pair_forces(
+            &self.dpd,
+            &input,
+            &self.cell_list,
+            &mut p.force,
+            crate::parallel::Kernel::Full,
+        );
         self.counters.pair_evaluations += sums.pair_evaluations;
         self.counters.noise_draws += sums.noise_draws;
         self.pair_sums = sums;
@@ -1572,9 +1595,41 @@ impl Simulation {
         self.counters
     }
 
-    /// The pair sums (virials, counts) of the last force evaluation.
+    /// The pair sums (virials, counts) of the last force evaluation; the virials are zero
+    /// unless the builder tracks them ([`SimulationBuilder::track_virial`]).
     pub fn pair_sums(&self) -> PairSums {
         self.pair_sums
+    }
+
+    /// The conservative pair virial `sum_{i<j} r_ij . F^C_ij` of the current positions (`kT`):
+    /// from the last force evaluation when the virial is tracked, otherwise computed now by a
+    /// pair pass of the conservative force alone (the same pairs, products and order, so the
+    /// same bits).
+    pub fn conservative_virial(&self) -> Real {
+        if self.track_virial {
+            return self.pair_sums.virial_conservative;
+        }
+        let p = &self.particles;
+        let frozen: Vec<bool> = self.inv_mass.iter().map(|&m| m == 0.0).collect();
+        let input = PairInput {
+            position: &p.position,
+            velocity: &p.velocity,
+            id: &p.id,
+            species: &p.species,
+            frozen: &frozen,
+            noise: StepNoise::new(self.seed, self.step),
+            inv_sqrt_dt: 1.0 / self.integrator.dt.sqrt(),
+            virial: true,
+        };
+        let mut scratch = vec![Vector::ZERO; p.len()];
+        crate::parallel::pair_forces(
+            &self.dpd,
+            &input,
+            &self.cell_list,
+            &mut scratch,
+            crate::parallel::Kernel::ConservativeOnly,
+        )
+        .virial_conservative
     }
 
     /// Inverse mass of a species (0 for frozen species).
@@ -1627,9 +1682,11 @@ impl Simulation {
 
     /// Virial pressure of the 2-D fluid, `P = (sum m v^2 / 2 + sum_{i<j} r_ij . F^C_ij / 2) / A`
     /// (units `kT / r_c^2`), from the conservative force only (the dissipative and random
-    /// contributions average to zero in equilibrium; [`pair_sums`](Self::pair_sums) has both).
+    /// contributions average to zero in equilibrium; [`pair_sums`](Self::pair_sums) has both
+    /// when tracked). Costs a pair pass unless the virial is tracked
+    /// ([`SimulationBuilder::track_virial`]).
     pub fn pressure(&self) -> Real {
-        (self.kinetic_energy() + 0.5 * self.pair_sums.virial_conservative) / self.domain.area()
+        (self.kinetic_energy() + 0.5 * self.conservative_virial()) / self.domain.area()
     }
 
     /// Total momentum `sum m v` of the mobile particles.

@@ -18,6 +18,7 @@ fn scene_of(width: f64, height: f64) -> Simulation {
         .body_force(BodyForce::Uniform(Vector::new(0.02, 0.0)))
         .lambda(0.65)
         .seed(2024)
+        .track_virial(true)
         .build()
         .unwrap()
 }

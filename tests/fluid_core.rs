@@ -223,6 +223,7 @@ fn ideal_gas_pressure_and_flat_rdf() {
     let density = 4.0;
     let mut sim = fluid(15.0, 15.0, density, 0.0, 4.5)
         .seed(2)
+        .track_virial(true)
         .build()
         .unwrap();
     assert!(!sim.has_effect(Effect::DpdConservative));
@@ -316,6 +317,7 @@ fn pressure_matches_lammps_reference() {
     for (density, gamma, reference) in [(3.0, 4.5, 29.514), (6.0, 45.0, 119.023)] {
         let mut sim = fluid(20.0, 20.0, density, 25.0, gamma)
             .seed(21)
+            .track_virial(true)
             .build()
             .unwrap();
         sim.run(1000).unwrap();
@@ -331,4 +333,37 @@ fn pressure_matches_lammps_reference() {
             "rho {density}: P = {m} ± {e}, LAMMPS {reference}"
         );
     }
+}
+
+/// The pressure computed on demand (virial not tracked) is the tracked one bit for bit, and
+/// not tracking the virial changes no trajectory.
+#[test]
+fn pressure_on_demand_equals_the_tracked_pressure() {
+    let run = |track: bool| {
+        let mut sim = fluid(8.0, 7.0, 6.0, 25.0, 45.0)
+            .seed(5)
+            .track_virial(track)
+            .build()
+            .unwrap();
+        let mut p = Vec::new();
+        for _ in 0..20 {
+            sim.step().unwrap();
+            p.push(sim.pressure().to_bits());
+        }
+        let r: Vec<u64> = sim
+            .particles()
+            .positions()
+            .iter()
+            .map(|r| r.x.to_bits())
+            .collect();
+        (p, r, sim.pair_sums().virial_conservative)
+    };
+    let (tracked, r1, v1) = run(true);
+    let (on_demand, r2, v2) = run(false);
+    assert_eq!(tracked, on_demand);
+    assert_eq!(r1, r2);
+    assert!(
+        v1 != 0.0 && v2 == 0.0,
+        "pair_sums holds the virial only when tracked"
+    );
 }

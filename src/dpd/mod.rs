@@ -73,9 +73,13 @@ pub struct PairInput<'a> {
     pub noise: StepNoise,
     /// `dt^(-1/2)` of the random force.
     pub inv_sqrt_dt: Real,
+    /// Whether to sum the virials ([`PairSums`]); without them the half traversal skips two
+    /// products, two stores and two sums per pair (about a tenth of its time).
+    pub virial: bool,
 }
 
-/// Sums over one evaluation, for the virial pressure and the work counters.
+/// Sums over one evaluation, for the virial pressure and the work counters. The virials are
+/// summed only when the evaluation asked for them ([`PairInput::virial`]), zero otherwise.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct PairSums {
     /// `sum_{i<j} r_ij . F^C_ij` (`kT`).
@@ -178,6 +182,22 @@ impl DpdPairForces {
         }
     }
 
+    /// [`accumulate_half`](Self::accumulate_half) of the conservative force alone (for its
+    /// virial on demand).
+    pub(crate) fn accumulate_half_conservative(
+        &self,
+        input: &PairInput<'_>,
+        list: &CellList,
+        cells: std::ops::Range<usize>,
+        out: &mut HalfOut<'_>,
+    ) -> PairSums {
+        if self.terms.conservative {
+            self.half_block::<true, false, false>(input, list, cells, out)
+        } else {
+            PairSums::default()
+        }
+    }
+
     fn half_block<const C: bool, const D: bool, const R: bool>(
         &self,
         input: &PairInput<'_>,
@@ -187,13 +207,21 @@ impl DpdPairForces {
     ) -> PairSums {
         // One loop for uniform scenes (no per-cell species check, no lookup code), one for
         // scenes with several coefficient sets.
-        match self.uniform {
-            Some(_) => self.half_block_m::<C, D, R, false>(input, list, cells, out),
-            None => self.half_block_m::<C, D, R, true>(input, list, cells, out),
+        match (self.uniform.is_some(), input.virial) {
+            (true, true) => self.half_block_m::<C, D, R, false, true>(input, list, cells, out),
+            (true, false) => self.half_block_m::<C, D, R, false, false>(input, list, cells, out),
+            (false, true) => self.half_block_m::<C, D, R, true, true>(input, list, cells, out),
+            (false, false) => self.half_block_m::<C, D, R, true, false>(input, list, cells, out),
         }
     }
 
-    fn half_block_m<const C: bool, const D: bool, const R: bool, const MIXED: bool>(
+    fn half_block_m<
+        const C: bool,
+        const D: bool,
+        const R: bool,
+        const MIXED: bool,
+        const V: bool,
+    >(
         &self,
         input: &PairInput<'_>,
         list: &CellList,
@@ -262,7 +290,7 @@ impl DpdPairForces {
             };
             pairs += match k {
                 Some(k) => {
-                    self.cell_half::<C, D, R, true>(input, cell, &mut near, out, k, &mut sums)
+                    self.cell_half::<C, D, R, true, V>(input, cell, &mut near, out, k, &mut sums)
                 }
                 None if !MIXED => unreachable!("a uniform scene has its coefficients"),
                 None => {
@@ -271,7 +299,9 @@ impl DpdPairForces {
                         gamma: 0.0,
                         sigma: 0.0,
                     };
-                    self.cell_half::<C, D, R, false>(input, cell, &mut near, out, zero, &mut sums)
+                    self.cell_half::<C, D, R, false, V>(
+                        input, cell, &mut near, out, zero, &mut sums,
+                    )
                 }
             };
         }
@@ -297,7 +327,7 @@ impl DpdPairForces {
     /// arithmetic of each pair is that of [`pair_scalar`] and every sum is taken in the same
     /// order as a single loop would, so the result is bit-identical to it.
     #[inline(always)]
-    fn cell_half<const C: bool, const D: bool, const R: bool, const U: bool>(
+    fn cell_half<const C: bool, const D: bool, const R: bool, const U: bool, const V: bool>(
         &self,
         input: &PairInput<'_>,
         cell: CellWork<'_>,
@@ -398,8 +428,10 @@ impl DpdPairForces {
                     input.inv_sqrt_dt,
                 );
                 coef[m] = s * inv_r;
-                vc[m] = fc * r;
-                vt[m] = s * r;
+                if V {
+                    vc[m] = fc * r;
+                    vt[m] = s * r;
+                }
             }
             // Scatter, in visiting order.
             let mut fi = Vector::ZERO;
@@ -409,12 +441,16 @@ impl DpdPairForces {
                 let f = dr[m] * coef[m];
                 fi += f;
                 *out.at(js[m] as usize) -= f;
-                wc += vc[m];
-                wt += vt[m];
+                if V {
+                    wc += vc[m];
+                    wt += vt[m];
+                }
             }
             *out.at(i) += fi;
-            sums.virial_conservative += wc;
-            sums.virial_total += wt;
+            if V {
+                sums.virial_conservative += wc;
+                sums.virial_total += wt;
+            }
         }
         pairs
     }
