@@ -94,6 +94,9 @@ pub struct Scene {
     /// Seed of placement, initial velocities and noise (default 0).
     #[serde(default)]
     pub seed: u64,
+    /// Sum the pair virials every step (`SimulationBuilder::track_virial`; default false).
+    #[serde(default)]
+    pub track_virial: bool,
     /// Fills, in order.
     #[serde(default)]
     pub fills: Vec<FillSpec>,
@@ -493,7 +496,8 @@ impl Scene {
             .dt(self.dt)
             .lambda(self.lambda)
             .cutoff(self.cutoff)
-            .seed(self.seed);
+            .seed(self.seed)
+            .track_virial(self.track_virial);
         for (k, f) in self.fills.iter().enumerate() {
             let s = self.species_id(&format!("fills[{k}].species"), &f.species)?;
             b = match (f.min, f.max) {
