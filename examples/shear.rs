@@ -3,17 +3,24 @@
 //! ```text
 //! cargo run --release --example shear -- [--shear-rate G] [--viscosity-ratio R]
 //!     [--reduced-area NU] [--strains S] [--orientation DEG] [--height H] [--length L]
-//!     [--dt DT] [--gamma G] [--membrane-fluid-gamma G] [--membrane-cytosol-gamma G] [--seed S]
+//!     [--dt DT] [--gamma G] [--membrane-fluid-gamma G] [--membrane-cytosol-gamma G]
+//!     [--spring-stiffness KS] [--seed S]
 //!     [--sweep [--rates G1,G2,..] [--ratios R1,R2,..]] [--threads N] [--out DIR] [--json] [--quiet]
 //! ```
 //!
 //! Units: r_c = 1 um, t_DPD = 1 ms (a shear rate of 0.1 is 100 / s). A single run prints the
-//! regime, the mean inclination of the long axis, the tank-treading and tumbling frequencies and
-//! the deformation index, measured over the second half of the run, with the 2-D Keller–Skalak
-//! reference for the measured deformation (`cells::rotation::KellerSkalak2d`), and writes membrane
-//! snapshots (`membrane_strain_XX.csv`), the time series (`series.csv`) and a strip of shapes
-//! (`shapes.svg`) under DIR (default `out/shear/`). `--sweep` runs shear rates 0.05–0.4 and
-//! viscosity ratios 1–10 and writes `sweep.csv` and a phase diagram `phase_diagram.svg`.
+//! regime, the mean inclination of the long axis, the tank-treading and tumbling frequencies, the
+//! deformation index, the ring's reduced area `4 pi A / L^2`, its perimeter relative to the first
+//! sample and how often it has a concave region, all over the second half of the run, with the
+//! 2-D Keller–Skalak reference for the measured deformation
+//! (`cells::rotation::KellerSkalak2d`), and writes membrane snapshots (`membrane_strain_XX.csv`),
+//! the time series (`series.csv`) and a strip of shapes (`shapes.svg`) under DIR (default
+//! `out/shear/`). `--sweep` runs shear rates 0.05–0.4 and viscosity ratios 1–10 and writes
+//! `sweep.csv` and a phase diagram `phase_diagram.svg`.
+//!
+//! `--spring-stiffness KS` sets the bond modulus `k_s` of eq. 2 (in kT; default the paper's 1000;
+//! must be finite and > 0, else the scene refuses it with `membrane.k_spring` in the error): a
+//! stiffer ring stretches less under shear. The membrane sub-steps adapt to the stiffer springs.
 
 mod common;
 
@@ -25,8 +32,20 @@ use dpd_rbc::cells::rotation::{KellerSkalak2d, RotationSummary, RotationTracker}
 use dpd_rbc::observe::ChannelProfile;
 use dpd_rbc::scenes::ShearCell;
 
+/// Shape of the ring over the second half of a run (the window of [`RotationSummary`]).
+#[derive(Default, Clone, Copy)]
+struct ShapeStats {
+    /// Mean reduced area `4 pi A / L^2`.
+    reduced_area: f64,
+    /// Mean perimeter over the perimeter at the first sample.
+    perimeter_ratio: f64,
+    /// Fraction of the samples with a concave region.
+    concave_fraction: f64,
+}
+
 struct RunResult {
     summary: RotationSummary,
+    shape: ShapeStats,
     measured_shear_rate: f64,
     snapshots: Vec<(f64, Vec<dpd_rbc::math::Vector>)>,
     tracker: RotationTracker,
@@ -48,6 +67,7 @@ fn run(scene: &ShearCell, strains: f64, quiet: bool) -> RunResult {
     let mut next_snapshot = 0.0;
     let mut k = 0u64;
     let mut progress = Progress::new("strain", strains, !quiet);
+    let (mut first_perimeter, mut sums, mut late) = (None, ShapeStats::default(), 0u64);
     while k < steps {
         sim.run(every).unwrap_or_else(|e| fail(e));
         k += every;
@@ -55,8 +75,14 @@ fn run(scene: &ShearCell, strains: f64, quiet: bool) -> RunResult {
         tracker
             .record(sim.time(), &beads)
             .unwrap_or_else(|e| fail(e));
+        let d = dpd_rbc::membrane::describe(&beads).unwrap_or_else(|e| fail(e));
+        let p0 = *first_perimeter.get_or_insert(d.perimeter);
         if k * 2 > steps {
             profile.sample(sim.particles());
+            sums.reduced_area += d.reduced_area;
+            sums.perimeter_ratio += d.perimeter / p0;
+            sums.concave_fraction += if d.concave { 1.0 } else { 0.0 };
+            late += 1;
         }
         let strain = sim.time() * scene.shear_rate;
         progress.update(strain);
@@ -77,8 +103,14 @@ fn run(scene: &ShearCell, strains: f64, quiet: bool) -> RunResult {
     let fit = profile
         .fit_line(t + 1.0, t + scene.height - 1.0)
         .unwrap_or_else(|e| fail(e));
+    let n = late.max(1) as f64;
     RunResult {
         summary: tracker.summary(0.5),
+        shape: ShapeStats {
+            reduced_area: sums.reduced_area / n,
+            perimeter_ratio: sums.perimeter_ratio / n,
+            concave_fraction: sums.concave_fraction / n,
+        },
         measured_shear_rate: fit.slope,
         snapshots,
         tracker,
@@ -107,6 +139,10 @@ fn main() {
         membrane_fluid_gamma: args.get("membrane-fluid-gamma", d.membrane_fluid_gamma),
         membrane_cytosol_gamma: args.maybe("membrane-cytosol-gamma"),
         seed: args.get("seed", d.seed),
+        membrane: dpd_rbc::cells::MembraneParams {
+            k_spring: args.get("spring-stiffness", d.membrane.k_spring),
+            ..d.membrane
+        },
         ..d
     };
     let strains: f64 = args.get("strains", 20.0);
@@ -154,6 +190,9 @@ fn main() {
         "tumbling_frequency": s.tumbling_frequency,
         "deformation_index": s.deformation_index,
         "membrane_revolutions": s.membrane_revolutions,
+        "measured_reduced_area": r.shape.reduced_area,
+        "perimeter_over_initial": r.shape.perimeter_ratio,
+        "concave_fraction": r.shape.concave_fraction,
         "shear_rate": scene.shear_rate,
         "measured_shear_rate": r.measured_shear_rate,
         "tank_treading_over_shear": s.tank_treading_frequency / scene.shear_rate,
@@ -164,6 +203,7 @@ fn main() {
         "viscosity_ratio": scene.viscosity_ratio,
         "membrane_fluid_gamma": scene.membrane_fluid_gamma,
         "membrane_cytosol_gamma": scene.membrane_cytosol_gamma,
+        "spring_stiffness": scene.membrane.k_spring,
         "seed": scene.seed,
         "reduced_area": scene.reduced_area,
         "strains": strains,
@@ -203,8 +243,11 @@ fn main() {
             );
         }
         println!(
-            "  deformation index {:.3}; {:.1} s wall; results in {}",
+            "  deformation index {:.3}, reduced area {:.3}, perimeter {:.4} x initial, concave {:.0} % of the time; {:.1} s wall; results in {}",
             s.deformation_index,
+            r.shape.reduced_area,
+            r.shape.perimeter_ratio,
+            100.0 * r.shape.concave_fraction,
             r.seconds,
             out.display()
         );

@@ -262,6 +262,9 @@ impl ShearCell {
     /// Builds the scene (the cell at the centre of the channel) and returns its species.
     pub fn build(&self) -> Result<(Simulation, ChannelSpecies)> {
         require_positive("membrane_fluid_gamma", self.membrane_fluid_gamma)?;
+        // A shear cell without springs has no perimeter and no tank-treading to measure; the
+        // membrane model would leave a zero modulus out silently, so it is refused here.
+        require_positive("membrane.k_spring", self.membrane.k_spring)?;
         let membrane_cytosol_gamma = match self.membrane_cytosol_gamma {
             Some(g) => require_positive("membrane_cytosol_gamma", g)?,
             None => self.membrane_fluid_gamma,

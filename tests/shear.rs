@@ -65,7 +65,8 @@ fn nearly_circular_cell_tank_treads_at_a_quarter_of_the_shear_over_pi() {
 }
 
 /// A scene written before the membrane-fluid frictions were fields gets the old values (30 for
-/// plasma and cytosol), and a non-positive friction is refused before any work is done.
+/// plasma and cytosol), and a non-positive friction or spring modulus (`--spring-stiffness`) is
+/// refused before any work is done.
 #[test]
 fn membrane_fluid_friction_defaults_to_30_and_must_be_positive() {
     let mut json = serde_json::to_value(ShearCell::default()).unwrap();
@@ -83,9 +84,19 @@ fn membrane_fluid_friction_defaults_to_30_and_must_be_positive() {
         membrane_cytosol_gamma: Some(-1.0),
         ..ShearCell::default()
     };
+    let spring = |k_spring: f64| ShearCell {
+        membrane: dpd_rbc::cells::MembraneParams {
+            k_spring,
+            ..dpd_rbc::cells::MembraneParams::paper()
+        },
+        ..ShearCell::default()
+    };
     for (bad, name) in [
         (no_friction, "membrane_fluid_gamma"),
         (negative_cytosol, "membrane_cytosol_gamma"),
+        (spring(0.0), "k_spring"),
+        (spring(-5.0), "k_spring"),
+        (spring(f64::NAN), "k_spring"),
     ] {
         let Err(err) = bad.build() else {
             panic!("{name}: must be refused");
