@@ -18,6 +18,14 @@
 #            tank-treading, docs/validation.md).
 # Usage: python3 docs/ellipse_membrane_field_bim.py [N] [D ...]   (pure Python, no packages;
 # default N = 64, converged to 1e-9 against N = 128; D the deformation index (a-b)/(a+b))
+#        python3 docs/ellipse_membrane_field_bim.py --shapes [--lambda R] OUT_DIR ...
+#        python3 docs/ellipse_membrane_field_bim.py --bonds OUT_DIR ...
+# The second form takes the membrane snapshots (membrane_strain_*.csv) of the second half of a
+# `shear` run, fits each with a shape mirror-symmetric about both of its axes (polar radius
+# r(phi) = sum over even k <= 20 of c_k cos(k phi) about the area centroid, long axis along the
+# principal axis of the beads) and prints the uniform-field theory at lambda = R (default 1;
+# inclination, f_tt / shear) and lambda_c for that fixed shape (N = 64; 0.01 degrees from
+# N = 128). The third form prints how evenly the ring's bonds are spread along the contour.
 import math, sys
 
 def lu(A):
@@ -43,11 +51,13 @@ def lusolve(LU, piv, b):
 class Ellipse:
     def __init__(self, a, b, N=128):
         self.a, self.b, self.N = a, b, N
-        n = N // 2
         t = [2 * math.pi * k / N for k in range(N)]
         X = [(a * math.cos(s), b * math.sin(s)) for s in t]
         dX = [(-a * math.sin(s), b * math.cos(s)) for s in t]
         ddX = [(-a * math.cos(s), -b * math.sin(s)) for s in t]
+        self._setup(t, X, dX, ddX)
+    def _setup(self, t, X, dX, ddX):
+        N = self.N; n = N // 2
         J = [math.hypot(*d) for d in dX]
         nrm = [(d[1] / j, -d[0] / j) for d, j in zip(dX, J)]
         tan = [(d[0] / j, d[1] / j) for d, j in zip(dX, J)]
@@ -100,33 +110,31 @@ class Ellipse:
         Kf = [sum(self.K[r][c] * f[c] for c in range(2 * self.N)) for r in range(2 * self.N)]
         return [side * 0.5 * fi + kf for fi, kf in zip(f, Kf)]
 
-def solve_theory(e, vfield, lams):
+def moments(e, vfield):
+    """Torques T and membrane powers P of the unit fields: rotation J x, off-axis strain K x
+    (K = [[0, 1], [1, 0]]) and the membrane field v; phi = interior dissipation of v."""
     X = e.X
     uJ = e.field(lambda k: (-X[k][1], X[k][0]))
     uK2 = e.field(lambda k: (X[k][1], X[k][0]))
     uV = e.field(vfield)
     fJ, fK2, fV = e.density(uJ), e.density(uK2), e.density(uV)
-    TJ, TK2, TV = e.torque(fJ), e.torque(fK2), e.torque(fV)
-    PJ, PV, PK2 = e.dot(fJ, uV), e.dot(fV, uV), e.dot(fK2, uV)
-    phi = e.dot(e.traction(fV, 1), uV)
-    out = []
-    for lam in lams:
-        Pl = PV + (lam - 1) * phi
-        det = TJ * Pl - TV * PJ
-        B = (TK2 * Pl - TV * PK2) / det
-        W = (TJ * PK2 - PJ * TK2) / det   # omega = (gamma/2) cos2theta W
-        if B >= 1:
-            c = 1 / B; out.append((lam, B, math.degrees(0.5 * math.acos(c)), 0.5 * c * W / (2 * math.pi)))
-        else:
-            out.append((lam, B, None, math.sqrt(1 - B * B) / (2 * math.pi)))
-    return out, dict(TJ=TJ, TK2=TK2, TV=TV, PJ=PJ, PV=PV, PK2=PK2, phi=phi)
+    return dict(TJ=e.torque(fJ), TK2=e.torque(fK2), TV=e.torque(fV), PJ=e.dot(fJ, uV),
+                PV=e.dot(fV, uV), PK2=e.dot(fK2, uV), phi=e.dot(e.traction(fV, 1), uV))
 
-def ks_closed(a, b, lam):
-    r = b / a; g = (1 - r * r) / (1 + r * r); F = 1 + (lam - 1) * (1 + r * r) / (1 + r) ** 2
-    B = (1 / g - g) / F + g; q = 0.5 * (1 / r - r)
+def regime(m, lam):
+    """(lambda, B, inclination in degrees or None, f_tt / shear or f_tumble / shear)."""
+    Pl = m["PV"] + (lam - 1) * m["phi"]
+    det = m["TJ"] * Pl - m["TV"] * m["PJ"]
+    B = (m["TK2"] * Pl - m["TV"] * m["PK2"]) / det
+    W = (m["TJ"] * m["PK2"] - m["PJ"] * m["TK2"]) / det  # omega = (shear / 2) cos 2 theta W
     if B >= 1:
-        c = 1 / B; return B, math.degrees(0.5 * math.acos(c)), 0.5 * c / (q * F) / (2 * math.pi)
-    return B, None, math.sqrt(1 - B * B) / (2 * math.pi)
+        c = 1 / B
+        return lam, B, math.degrees(0.5 * math.acos(c)), abs(0.5 * c * W) / (2 * math.pi)
+    return lam, B, None, math.sqrt(1 - B * B) / (2 * math.pi)
+
+def solve_theory(e, vfield, lams):
+    m = moments(e, vfield)
+    return [regime(m, lam) for lam in lams], m
 
 def ks_field(e):
     return lambda k: (-e.a * math.sin(e.t[k]), e.b * math.cos(e.t[k]))
@@ -137,12 +145,99 @@ def uniform_field(e):
     return lambda k: (e.tan[k][0] * P / (2 * math.pi), e.tan[k][1] * P / (2 * math.pi))
 
 def critical(e, vfield):
+    m = moments(e, vfield)
     lo, hi = 1.0, 50.0
     for _ in range(60):
         mid = 0.5 * (lo + hi)
-        (r,), _ = solve_theory(e, vfield, [mid])
-        lo, hi = (mid, hi) if r[1] >= 1 else (lo, mid)
+        lo, hi = (mid, hi) if regime(m, mid)[1] >= 1 else (lo, mid)
     return 0.5 * (lo + hi)
+
+def load_ring(path):
+    return [tuple(map(float, l.split(','))) for l in open(path).read().split('\n')[1:] if l.strip()]
+
+def align_ring(p):
+    n = len(p); A = cx = cy = 0.0
+    for i in range(n):
+        (x0, y0), (x1, y1) = p[i], p[(i + 1) % n]; c = x0 * y1 - x1 * y0
+        A += c; cx += (x0 + x1) * c; cy += (y0 + y1) * c
+    A /= 2; cx /= 6 * A; cy /= 6 * A
+    q = [(x - cx, y - cy) for x, y in p]
+    sxx = sum(x * x for x, y in q); syy = sum(y * y for x, y in q); sxy = sum(x * y for x, y in q)
+    ang = 0.5 * math.atan2(2 * sxy, sxx - syy); c, s = math.cos(ang), math.sin(ang)
+    return [(c * x + s * y, -s * x + c * y) for x, y in q]
+
+def polar_fit(q, K=20, M=720):
+    def ray(phi):
+        dx, dy = math.cos(phi), math.sin(phi); best = None
+        for i in range(len(q)):
+            (x0, y0), (x1, y1) = q[i], q[(i + 1) % len(q)]; ex, ey = x1 - x0, y1 - y0
+            den = dx * ey - dy * ex
+            if abs(den) < 1e-14: continue
+            t = (x0 * ey - y0 * ex) / den; u = (x0 * dy - y0 * dx) / den
+            if t > 0 and -1e-12 <= u <= 1 + 1e-12: best = t if best is None else max(best, t)
+        return best
+    phis = [2 * math.pi * m / M for m in range(M)]; rs = [ray(f) for f in phis]
+    return [(k, (1 if k == 0 else 2) / M * sum(r * math.cos(k * f) for r, f in zip(rs, phis)))
+            for k in range(0, K + 1, 2)]
+
+class PolarShape(Ellipse):
+    def __init__(self, cs, N=64):
+        self.N = N
+        t = [2 * math.pi * k / N for k in range(N)]
+        r = lambda f: sum(c * math.cos(k * f) for k, c in cs)
+        r1 = lambda f: sum(-k * c * math.sin(k * f) for k, c in cs)
+        r2 = lambda f: sum(-k * k * c * math.cos(k * f) for k, c in cs)
+        X, dX, ddX = [], [], []
+        for f in t:
+            a0, a1, a2, co, si = r(f), r1(f), r2(f), math.cos(f), math.sin(f)
+            X.append((a0 * co, a0 * si))
+            dX.append((a1 * co - a0 * si, a1 * si + a0 * co))
+            ddX.append((a2 * co - 2 * a1 * si - a0 * co, a2 * si + 2 * a1 * co - a0 * si))
+        self._setup(t, X, dX, ddX)
+    def reduced_area(self):
+        P = sum(self.J) * self.w
+        A = 0.5 * self.w * sum(self.J[k] * (self.X[k][0] * self.tan[k][1] - self.X[k][1] * self.tan[k][0])
+                               for k in range(self.N))
+        return 4 * math.pi * A / P ** 2
+
+def shapes(d, lam=1.0):
+    import glob
+    strain = lambda f: float(f.rsplit('_', 1)[1][:-4])
+    fs = sorted(glob.glob(d + '/membrane_strain_*.csv'), key=strain)
+    out = []
+    for f in fs:
+        if strain(f) < strain(fs[-1]) / 2: continue
+        s = PolarShape(polar_fit(align_ring(load_ring(f))))
+        (u1,), _ = solve_theory(s, uniform_field(s), [lam])
+        out.append((s.reduced_area(), u1[2], u1[3], critical(s, uniform_field(s))))
+    tt = [o for o in out if o[1] is not None]
+    nu, lc = (sum(o[i] for o in out) / len(out) for i in (0, 3))
+    if len(tt) == len(out):
+        state = (f"inclination {sum(o[1] for o in out) / len(out):.1f} ({' '.join(f'{o[1]:.1f}' for o in out)}),"
+                 f" f_tt/shear {sum(o[2] for o in out) / len(out):.4f}")
+    else:
+        state = f"tumbles in {len(out) - len(tt)} of {len(out)} shapes"
+    print(f"{d}: {len(out)} snapshots, fitted reduced area {nu:.3f}; uniform field at lambda {lam:g}: {state},"
+          f" lambda_c {lc:.2f}")
+
+def bonds(d):
+    """Bond lengths of the second-half snapshots: mean near the tips (bond midpoint beyond 0.85
+    of the farthest along the long axis) over mean at the flanks (within 0.3), and longest over
+    shortest bond; the affine field would put the tip / flank ratio at b/a."""
+    import glob
+    strain = lambda f: float(f.rsplit('_', 1)[1][:-4])
+    fs = sorted(glob.glob(d + '/membrane_strain_*.csv'), key=strain)
+    ratios, spreads = [], []
+    for f in fs:
+        if strain(f) < strain(fs[-1]) / 2: continue
+        q = align_ring(load_ring(f)); n = len(q)
+        L = [math.dist(q[i], q[(i + 1) % n]) for i in range(n)]
+        x = [abs(q[i][0] + q[(i + 1) % n][0]) / 2 for i in range(n)]
+        tip = [l for l, v in zip(L, x) if v > 0.85 * max(x)]
+        flank = [l for l, v in zip(L, x) if v < 0.3 * max(x)]
+        ratios.append(sum(tip) / len(tip) / (sum(flank) / len(flank))); spreads.append(max(L) / min(L))
+    print(f"{d}: {len(ratios)} snapshots, tip / flank bond length {min(ratios):.3f}-{max(ratios):.3f},"
+          f" longest / shortest bond {sum(spreads) / len(spreads):.3f}")
 
 def ks_closed(d, lam):
     r = (1 - d) / (1 + d); g = (1 - r * r) / (1 + r * r)
@@ -151,6 +246,15 @@ def ks_closed(d, lam):
     return math.degrees(0.5 * math.acos(1 / B)) if B >= 1 else None
 
 if __name__ == "__main__":
+    if sys.argv[1:2] == ["--shapes"]:
+        rest, lam = sys.argv[2:], 1.0
+        if rest[:1] == ["--lambda"]:
+            lam, rest = float(rest[1]), rest[2:]
+        for d in rest: shapes(d, lam)
+        sys.exit()
+    if sys.argv[1:2] == ["--bonds"]:
+        for d in sys.argv[2:]: bonds(d)
+        sys.exit()
     N = int(sys.argv[1]) if len(sys.argv) > 1 else 64
     ds = [float(v) for v in sys.argv[2:]] or [0.42, 0.45, 0.47, 0.50, 0.511]
     print("D | b/a | lambda_c: ks (BIM), 1 + 1/D, uniform | inclination at lambda 1: ks (BIM, closed), uniform"
