@@ -20,7 +20,8 @@
 //!
 //! `--spring-stiffness KS` sets the bond modulus `k_s` of eq. 2 (in kT; default the paper's 1000;
 //! must be finite and > 0, else the scene refuses it with `membrane.k_spring` in the error): a
-//! stiffer ring stretches less under shear. The membrane sub-steps adapt to the stiffer springs.
+//! stiffer ring holds its reduced area better at high shear (docs/validation.md, "Stiffer
+//! ring"). The membrane sub-steps adapt to the stiffer springs.
 
 mod common;
 
