@@ -628,6 +628,17 @@ mod tests {
     use crate::particles::{ParticleId, SpeciesId};
     use proptest::prelude::*;
 
+    /// Uniform numbers in [0, 1) from a xorshift generator seeded with `seed`.
+    fn uniform(seed: u64) -> impl FnMut() -> f64 {
+        let mut state = seed | 1;
+        move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
     fn ids_and_starts(list: &CellList, p: &Particles) -> (Vec<u32>, Vec<u32>) {
         (
             p.id.iter().map(|i| i.0).collect(),
@@ -638,13 +649,7 @@ mod tests {
     /// Moves every particle a little (and one in fifty far), re-sorts incrementally and from
     /// scratch, and requires the same ids in storage order and the same cell ranges.
     fn check_incremental(domain: &Domain, p: &mut Particles, list: &mut CellList, seed: u64) {
-        let mut state = seed | 1;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = uniform(seed);
         for r in &mut p.position {
             let step = if next() < 0.02 { 5.0 } else { 0.3 };
             *r = domain.wrap(*r + Vector::new(next() - 0.5, next() - 0.5) * step);
@@ -706,13 +711,7 @@ mod tests {
             jump in 0.0f64..1.0, rounds in 1usize..4,
         ) {
             let domain = Domain::periodic(w, h).unwrap();
-            let mut state = seed | 1;
-            let mut next = move || {
-                state ^= state << 13;
-                state ^= state >> 7;
-                state ^= state << 17;
-                (state >> 11) as f64 / (1u64 << 53) as f64
-            };
+            let mut next = uniform(seed);
             let mut p = Particles::default();
             for k in 0..n {
                 // Ids not in storage order, as after an earlier sort.
