@@ -139,31 +139,25 @@ fn kick_drift_chunk(
 }
 
 /// Second half of a step: `v <- v + dt/2 f(t+dt)/m` (in chunks across threads when large).
+///
+/// With `check = Some((position, max_step))` the same pass runs the stability guard's particle
+/// test and returns `true` if every position, velocity and force is finite and every `|v dt|`
+/// is at most `max_step` (one pass over the particles instead of two); without it, `true`.
 pub(crate) fn kick(
     vv: &VelocityVerlet,
     inv_mass: &[Real],
     species: &[SpeciesId],
     velocity: &mut [Vector],
     force: &[Vector],
-) {
-    #[cfg(feature = "parallel")]
-    if crate::parallel::split(velocity.len()) {
-        use crate::parallel::CHUNK;
-        use rayon::prelude::*;
-        velocity
-            .par_chunks_mut(CHUNK)
-            .zip(force.par_chunks(CHUNK))
-            .zip(species.par_chunks(CHUNK))
-            .for_each(|((v, f), s)| kick_chunk(vv, inv_mass, s, v, f));
-        return;
-    }
-    kick_chunk(vv, inv_mass, species, velocity, force);
+    check: Option<(&[Vector], Real)>,
+) -> bool {
+    let Some((position, max_step)) = check else {
+        return kick_chunks::<false>(vv, inv_mass, species, &[], velocity, force, 0.0);
+    };
+    kick_chunks::<true>(vv, inv_mass, species, position, velocity, force, max_step)
 }
 
-/// [`kick`], and in the same pass the stability guard's particle test: `true` if every
-/// position, velocity and force is finite and every `|v dt|` is at most `max_step` (one pass
-/// over the particles instead of two).
-pub(crate) fn kick_checked(
+fn kick_chunks<const CHECK: bool>(
     vv: &VelocityVerlet,
     inv_mass: &[Real],
     species: &[SpeciesId],
@@ -180,14 +174,21 @@ pub(crate) fn kick_checked(
             .par_chunks_mut(CHUNK)
             .zip(force.par_chunks(CHUNK))
             .zip(species.par_chunks(CHUNK))
-            .zip(position.par_chunks(CHUNK))
-            .map(|(((v, f), s), r)| kick_checked_chunk(vv, inv_mass, s, r, v, f, max_step))
+            .enumerate()
+            .map(|(c, ((v, f), s))| {
+                let r = if CHECK {
+                    &position[c * CHUNK..][..v.len()]
+                } else {
+                    &[]
+                };
+                kick_chunk::<CHECK>(vv, inv_mass, s, r, v, f, max_step)
+            })
             .reduce(|| true, |a, b| a && b);
     }
-    kick_checked_chunk(vv, inv_mass, species, position, velocity, force, max_step)
+    kick_chunk::<CHECK>(vv, inv_mass, species, position, velocity, force, max_step)
 }
 
-fn kick_checked_chunk(
+fn kick_chunk<const CHECK: bool>(
     vv: &VelocityVerlet,
     inv_mass: &[Real],
     species: &[SpeciesId],
@@ -198,7 +199,8 @@ fn kick_checked_chunk(
 ) -> bool {
     let half = 0.5 * vv.dt;
     // Branch-free: `0 x` is 0 for a finite x and NaN otherwise, and a NaN stays in the sum;
-    // the largest step is compared once at the end (a NaN velocity is caught by the sum).
+    // the largest step is compared once at the end (a NaN velocity is caught by the sum). A
+    // sum overflowing from finite values only sends the guard to its exact per-particle scan.
     let mut not_finite = Vector::ZERO;
     let mut largest = 0.0 as Real;
     for k in 0..velocity.len() {
@@ -206,25 +208,11 @@ fn kick_checked_chunk(
         if im != 0.0 {
             velocity[k] += force[k] * (half * im);
         }
-        let (r, v, f) = (position[k], velocity[k], force[k]);
-        not_finite += (r + v + f) * 0.0;
-        largest = largest.max((v * vv.dt).length_squared());
-    }
-    not_finite == Vector::ZERO && largest <= max_step * max_step
-}
-
-fn kick_chunk(
-    vv: &VelocityVerlet,
-    inv_mass: &[Real],
-    species: &[SpeciesId],
-    velocity: &mut [Vector],
-    force: &[Vector],
-) {
-    let half = 0.5 * vv.dt;
-    for k in 0..velocity.len() {
-        let im = inv_mass[species[k].index()];
-        if im != 0.0 {
-            velocity[k] += force[k] * (half * im);
+        if CHECK {
+            let (r, v, f) = (position[k], velocity[k], force[k]);
+            not_finite += (r + v + f) * 0.0;
+            largest = largest.max((v * vv.dt).length_squared());
         }
     }
+    !CHECK || (not_finite == Vector::ZERO && largest <= max_step * max_step)
 }

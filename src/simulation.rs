@@ -954,26 +954,15 @@ impl Simulation {
         let p = &mut self.particles;
         let guarded = self.guard_interval > 0 && self.step.is_multiple_of(self.guard_interval);
         // On a guarded step the kick also runs the guard's particle test.
-        let particles_fine = if guarded {
-            integrator::kick_checked(
-                &self.integrator,
-                &self.inv_mass,
-                &p.species,
-                &p.position,
-                &mut p.velocity,
-                &p.force,
-                self.max_displacement,
-            )
-        } else {
-            integrator::kick(
-                &self.integrator,
-                &self.inv_mass,
-                &p.species,
-                &mut p.velocity,
-                &p.force,
-            );
-            true
-        };
+        let check = guarded.then_some((&p.position[..], self.max_displacement));
+        let particles_fine = integrator::kick(
+            &self.integrator,
+            &self.inv_mass,
+            &p.species,
+            &mut p.velocity,
+            &p.force,
+            check,
+        );
         self.timings.add(Stage::Integrate, t2.elapsed());
         self.counters.steps += 1;
         if guarded {
@@ -1015,6 +1004,7 @@ impl Simulation {
         let t1 = Instant::now();
         self.timings.add(Stage::CellList, t1 - t0);
 
+        let frozen = self.frozen_species();
         let p = &mut self.particles;
         crate::parallel::fill(&mut p.force, Vector::ZERO);
         let velocity = if p.predicted_velocity.is_empty() {
@@ -1022,7 +1012,6 @@ impl Simulation {
         } else {
             &p.predicted_velocity
         };
-        let frozen: Vec<bool> = self.inv_mass.iter().map(|&m| m == 0.0).collect();
         let input = PairInput {
             position: &p.position,
             velocity,
@@ -1161,7 +1150,7 @@ impl Simulation {
     }
 
     /// The guard's checks; `particles_fine` is the particle test the closing kick ran (see
-    /// [`integrator::kick_checked`]). If it failed, the first bad particle is searched in
+    /// [`integrator::kick`]). If it failed, the first bad particle is searched in
     /// storage order.
     fn check_stability(&self, particles_fine: bool) -> Result<()> {
         let p = &self.particles;
@@ -1610,7 +1599,7 @@ impl Simulation {
             return self.pair_sums.virial_conservative;
         }
         let p = &self.particles;
-        let frozen: Vec<bool> = self.inv_mass.iter().map(|&m| m == 0.0).collect();
+        let frozen = self.frozen_species();
         let input = PairInput {
             position: &p.position,
             velocity: &p.velocity,
@@ -1630,6 +1619,11 @@ impl Simulation {
             crate::parallel::Kernel::ConservativeOnly,
         )
         .virial_conservative
+    }
+
+    /// Per species index, `true` if frozen (the pair loop skips pairs of two frozen particles).
+    fn frozen_species(&self) -> Vec<bool> {
+        self.inv_mass.iter().map(|&m| m == 0.0).collect()
     }
 
     /// Inverse mass of a species (0 for frozen species).
