@@ -72,9 +72,10 @@ impl std::fmt::Display for Effect {
 pub enum Stage {
     /// The two velocity-Verlet half steps.
     Integrate,
-    /// Periodic wrap.
+    /// Periodic wrap. The wrap runs in the cell sort's pass over the positions and
+    /// its time is part of [`Stage::CellList`]; no step records this stage any more.
     PeriodicWrap,
-    /// Cell sort and rebuild.
+    /// Cell sort and rebuild (with the periodic wrap).
     CellList,
     /// The fused DPD pair loop (conservative, dissipative and random terms the scene holds).
     DpdPairs,

@@ -259,23 +259,35 @@ impl CellList {
     /// the per-cell sorts and the permutation run in parallel for large systems; each is
     /// defined element by element (or cell by cell), so the order is the same for any split.
     pub(crate) fn sort(&mut self, particles: &mut Particles) {
+        self.sort_impl(particles, None);
+    }
+
+    /// [`sort`](Self::sort) after wrapping every position into `domain` (the periodic wrap in
+    /// the same pass as the cell indices: one pass over the positions instead of two).
+    pub(crate) fn sort_wrapped(&mut self, particles: &mut Particles, domain: &Domain) {
+        self.sort_impl(particles, Some(domain));
+    }
+
+    fn sort_impl(&mut self, particles: &mut Particles, wrap: Option<&Domain>) {
         let n = particles.len();
         let cells = self.grid.cell_count();
         let grid = &self.grid;
+        let index = |r: &mut Vector| {
+            if let Some(d) = wrap {
+                *r = d.wrap(*r);
+            }
+            grid.cell_of(*r) as u32
+        };
         self.cell_of.clear();
         #[cfg(feature = "parallel")]
         if crate::parallel::split(n) {
             use rayon::prelude::*;
-            self.cell_of.par_extend(
-                particles
-                    .position
-                    .par_iter()
-                    .map(|&p| grid.cell_of(p) as u32),
-            );
+            self.cell_of
+                .par_extend(particles.position.par_iter_mut().map(index));
         }
         if self.cell_of.len() != n {
             self.cell_of
-                .extend(particles.position.iter().map(|&p| grid.cell_of(p) as u32));
+                .extend(particles.position.iter_mut().map(index));
         }
         // Particles arrive sorted by the cells of the previous sort, and few change cell per
         // step: only those movers are counted and placed one by one.

@@ -19,15 +19,17 @@ pub(crate) enum Kernel {
     ConservativeOnly,
 }
 
-/// Runs the DPD pair loop over all cells with the half stencil (each pair once), adding into
-/// `force`.
+/// Runs the DPD pair loop over all cells with the half stencil (each pair once), overwriting
+/// `force` with the pair forces.
 ///
 /// Block `r` is row `r` of cells; it writes the forces of its own row and of the row above.
 /// Blocks run in phases (even rows, then odd rows, then the wrapped last row of a periodic
 /// box with an odd number of rows) so that no two blocks of a phase write the same particle;
 /// inside a phase the blocks are independent. Every particle therefore receives its
 /// contributions in one fixed order (phase, then traversal order) for any thread count, and
-/// the block sums are added in row order.
+/// the block sums are added in row order. The blocks of the first phase clear the forces they
+/// own before adding (together they own every row but, at most, the last), so the reset
+/// costs no pass of its own over the forces.
 pub(crate) fn pair_forces(
     dpd: &DpdPairForces,
     input: &PairInput<'_>,
@@ -46,6 +48,21 @@ pub(crate) fn pair_forces(
             r % 2
         }
     };
+    let total = starts[ny * nx] as usize;
+    let block_end = |r: usize| {
+        if (wraps && r == ny - 1) || r + 1 == ny {
+            total
+        } else {
+            row_start((r + 2).min(ny))
+        }
+    };
+    // What the first phase's blocks do not own (a wrapped odd last row, or a single wrapped
+    // row) is cleared here.
+    let first_owned_end = (0..ny)
+        .filter(|&r| phase_of(r) == 0)
+        .last()
+        .map_or(0, block_end);
+    force[first_owned_end..].fill(Vector::ZERO);
     let mut partial = vec![PairSums::default(); ny];
     for phase in 0..3 {
         let rows: Vec<usize> = (0..ny).filter(|&r| phase_of(r) == phase).collect();
@@ -65,11 +82,7 @@ pub(crate) fn pair_forces(
         for &r in &rows {
             let wrap_row = wraps && r == ny - 1;
             let begin = row_start(r);
-            let end = if wrap_row || r + 1 == ny {
-                starts[ny * nx] as usize
-            } else {
-                row_start((r + 2).min(ny))
-            };
+            let end = block_end(r);
             let (_, tail) = std::mem::take(&mut rest).split_at_mut(begin - offset);
             let (a, tail) = tail.split_at_mut(end - begin);
             rest = tail;
@@ -88,6 +101,9 @@ pub(crate) fn pair_forces(
             blocks.push((r, out));
         }
         let run = |(r, mut out): (usize, HalfOut<'_>)| {
+            if phase == 0 {
+                out.a.fill(Vector::ZERO);
+            }
             (
                 r,
                 match kernel {
@@ -107,7 +123,7 @@ pub(crate) fn pair_forces(
         #[cfg(feature = "parallel")]
         let done: Vec<(usize, PairSums)> = if thread_count() > 1 {
             use rayon::prelude::*;
-            blocks.into_par_iter().map(run).collect()
+            blocks.into_par_iter().with_max_len(1).map(run).collect()
         } else {
             blocks.into_iter().map(run).collect()
         };
@@ -187,30 +203,6 @@ pub(crate) const CHUNK: usize = 4 * 1024;
 #[inline]
 pub(crate) fn split(len: usize) -> bool {
     len >= ELEMENTWISE_MIN && thread_count() > 1
-}
-
-/// Applies `f` to every element of `data` (in parallel when large). Each element is handled on
-/// its own, so the result does not depend on the split.
-pub(crate) fn for_each_mut<T: Send>(data: &mut [T], f: impl Fn(&mut T) + Sync + Send) {
-    #[cfg(feature = "parallel")]
-    if split(data.len()) {
-        use rayon::prelude::*;
-        data.par_chunks_mut(CHUNK)
-            .for_each(|c| c.iter_mut().for_each(&f));
-        return;
-    }
-    data.iter_mut().for_each(f);
-}
-
-/// Sets every element of `data` to `value` (in parallel when large).
-pub(crate) fn fill<T: Copy + Send + Sync>(data: &mut [T], value: T) {
-    #[cfg(feature = "parallel")]
-    if split(data.len()) {
-        use rayon::prelude::*;
-        data.par_chunks_mut(CHUNK).for_each(|c| c.fill(value));
-        return;
-    }
-    data.fill(value);
 }
 
 /// `dst` becomes a copy of `src` (in parallel when large).
@@ -302,7 +294,8 @@ mod tests {
     use crate::particles::{ParticleId, Particles, SpeciesId};
     use crate::species::{InteractionMatrix, PairParams, Species, SpeciesTable};
 
-    /// The half traversal gives the full traversal's forces and virials to round-off, on boxes
+    /// The half traversal gives the full traversal's forces and virials to round-off (overwriting
+    /// what the force array held), on boxes
     /// with one, two, three and many cells per axis, periodic or not, odd and even row counts,
     /// and two species with different coefficients.
     #[test]
@@ -354,7 +347,8 @@ mod tests {
                 inv_sqrt_dt: 10.0,
             };
             let mut full = vec![Vector::ZERO; p.len()];
-            let mut half = vec![Vector::ZERO; p.len()];
+            // Stale values: the half traversal overwrites, it does not add.
+            let mut half = vec![Vector::new(7.0, -3.0); p.len()];
             let sf = pair_forces_full(&dpd, &input, &list, &mut full);
             let sh = pair_forces(&dpd, &input, &list, &mut half, Kernel::Full);
             assert_eq!(sf.pair_evaluations, sh.pair_evaluations, "{w} x {h}");

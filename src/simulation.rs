@@ -495,7 +495,7 @@ impl SimulationBuilder {
         };
         sim.report = sim.compute_report(sim.integrator.dt)?;
         sim.report.check()?;
-        sim.compute_forces();
+        sim.recompute_forces();
         sim.init_membrane_forces()?;
         let p = &sim.particles;
         if let Some(good) = sim.good.as_mut() {
@@ -933,23 +933,19 @@ impl Simulation {
             self.wall_impulse[1] += c.impulse[1];
             self.timings.add(Stage::WallBounceBack, t1.elapsed());
         }
-        let t1 = Instant::now();
-        if self.domain.periodic_axes().iter().any(|&a| a) {
-            let d = self.domain;
-            let p = &mut self.particles;
-            crate::parallel::for_each_mut(&mut p.position, |r| *r = d.wrap(*r));
-            self.timings.add(Stage::PeriodicWrap, t1.elapsed());
-        }
         self.step += 1;
+        // The periodic wrap runs in the cell sort's pass over the positions.
+        let periodic = self.domain.periodic_axes().iter().any(|&a| a);
+        self.sort_by_cell(periodic);
         if let (Some(state), Some(g)) = (self.wall_force.as_mut(), self.walls) {
-            // Sampled here, not in compute_forces, so recompute_forces stays idempotent.
+            // Sampled here, not in evaluate_forces, so recompute_forces stays idempotent.
             let t = Instant::now();
             let (inv_mass, species) = (&self.inv_mass, &self.particles.species);
             let mobile = |k: usize| inv_mass[species[k].index()] != 0.0;
             state.sample(&g, self.kt, mobile, &self.particles.position);
             self.timings.add(Stage::WallForce, t.elapsed());
         }
-        self.compute_forces();
+        self.evaluate_forces();
         let t2 = Instant::now();
         let p = &mut self.particles;
         let guarded = self.guard_interval > 0 && self.step.is_multiple_of(self.guard_interval);
@@ -991,22 +987,32 @@ impl Simulation {
     /// Re-evaluates every force of the current state (idempotent: same step, same noise). Steps
     /// do this themselves; it is public for benchmarks and analysis of the force stage alone.
     pub fn recompute_forces(&mut self) {
-        self.compute_forces();
+        self.sort_by_cell(false);
+        self.evaluate_forces();
     }
 
-    /// Sorts by cell and evaluates every force of the current step into `particles.force`.
-    fn compute_forces(&mut self) {
+    /// Sorts the particles by cell (wrapping them into the box first when `wrap`).
+    fn sort_by_cell(&mut self, wrap: bool) {
         let t0 = Instant::now();
-        self.cell_list.sort(&mut self.particles);
+        if wrap {
+            self.cell_list
+                .sort_wrapped(&mut self.particles, &self.domain);
+        } else {
+            self.cell_list.sort(&mut self.particles);
+        }
         if !self.cells.is_empty() {
             self.rebuild_index();
         }
+        self.timings.add(Stage::CellList, t0.elapsed());
+    }
+
+    /// Evaluates every force of the current step into `particles.force` (the particles sorted
+    /// by cell).
+    fn evaluate_forces(&mut self) {
         let t1 = Instant::now();
-        self.timings.add(Stage::CellList, t1 - t0);
 
         let frozen = self.frozen_species();
         let p = &mut self.particles;
-        crate::parallel::fill(&mut p.force, Vector::ZERO);
         let velocity = if p.predicted_velocity.is_empty() {
             &p.velocity
         } else {
