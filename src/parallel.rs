@@ -59,8 +59,8 @@ pub(crate) fn pair_forces(
     // What the first phase's blocks do not own (a wrapped odd last row, or a single wrapped
     // row) is cleared here.
     let first_owned_end = (0..ny)
-        .filter(|&r| phase_of(r) == 0)
-        .last()
+        .rev()
+        .find(|&r| phase_of(r) == 0)
         .map_or(0, block_end);
     force[first_owned_end..].fill(Vector::ZERO);
     let mut partial = vec![PairSums::default(); ny];
