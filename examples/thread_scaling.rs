@@ -3,11 +3,13 @@
 //! one simulation is stepped alternately on a pool of each size in short slices, so a drift
 //! of the machine's speed (it moves by 10-25 % within minutes here) hits both columns alike.
 //!
-//! It also measures the machine's own ceiling for compute-bound work: a fixed arithmetic
-//! kernel (no memory traffic) run alone and then as two concurrent copies, interleaved the
-//! same way; `ceiling = copies x t_alone / t_together` is what perfect scaling of
-//! compute-bound code can reach (below the thread ratio when a busy core runs slower, e.g. at
-//! a lower boost clock).
+//! Every round also measures the machine's own ceiling for compute-bound work at that moment:
+//! a fixed arithmetic kernel (no memory traffic) run alone and then as concurrent copies, one
+//! per thread of the larger pool; `ceiling = copies x t_alone / t_together` is what perfect
+//! scaling of compute-bound code reaches then (below the thread ratio when a busy core runs
+//! slower, e.g. at a lower boost clock or with a busy neighbour on the host). The
+//! `efficiency` is the round's speed-up over its ceiling. The stage columns are the speed-ups
+//! of the step's stages (`Simulation::timings()`).
 //!
 //! ```text
 //! cargo run --release --example thread_scaling -- [--sizes 2400,60000,600000]
@@ -18,23 +20,33 @@
 
 mod common;
 
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use common::{Args, Series, fail, svg_plot};
+use dpd_rbc::effects::Stage;
 use dpd_rbc::prelude::*;
 
-/// One size's result.
+/// The stages whose speed-ups are reported.
+const STAGES: [Stage; 3] = [Stage::DpdPairs, Stage::CellList, Stage::Integrate];
+
+/// One size's result; speed-ups are medians over the rounds unless named otherwise.
 struct Row {
     particles: usize,
     steps_per_slice: u64,
     rates: [f64; 2],
+    /// Total time on the smaller pool over total time on the larger one.
+    total_speedup: f64,
     speedup: f64,
-    median: f64,
     min: f64,
     max: f64,
+    ceiling: f64,
+    efficiency: f64,
+    /// Per stage of `STAGES`: total time on the smaller pool over that on the larger one.
+    stage_speedups: [f64; 3],
 }
 
-fn median(v: &mut [f64]) -> f64 {
+fn median(v: &[f64]) -> f64 {
+    let mut v = v.to_vec();
     v.sort_by(f64::total_cmp);
     let n = v.len();
     if n % 2 == 1 {
@@ -57,11 +69,19 @@ fn reference_kernel(seed: f64, iterations: u64) -> f64 {
     x.iter().sum()
 }
 
-fn pool(threads: usize) -> rayon::ThreadPool {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap_or_else(|e| fail(e))
+/// The machine's ceiling now: `copies` concurrent copies of the reference kernel on the global
+/// pool against one copy alone.
+fn ceiling_now(copies: usize, iterations: u64, seed: f64) -> f64 {
+    let s = Instant::now();
+    std::hint::black_box(reference_kernel(seed, iterations));
+    let alone = s.elapsed().as_secs_f64();
+    let s = Instant::now();
+    rayon::broadcast(|ctx| {
+        if ctx.index() < copies {
+            std::hint::black_box(reference_kernel(seed + ctx.index() as f64, iterations));
+        }
+    });
+    copies as f64 * alone / s.elapsed().as_secs_f64()
 }
 
 fn main() {
@@ -93,7 +113,10 @@ fn main() {
     // The larger count is the global pool, stepped from outside it as a program would; the
     // smaller one a pool of its own.
     dpd_rbc::parallel::set_thread_count(t[1]).unwrap_or_else(|e| fail(e));
-    let small = pool(t[0]);
+    let small = rayon::ThreadPoolBuilder::new()
+        .num_threads(t[0])
+        .build()
+        .unwrap_or_else(|e| fail(e));
     let run_on = |k: usize, sim: &mut Simulation, steps: u64| {
         if k == 0 {
             small.install(|| sim.run(steps))
@@ -102,32 +125,15 @@ fn main() {
         }
         .unwrap_or_else(|e| fail(e))
     };
-
-    // The machine's ceiling: `copies` concurrent copies of the kernel on the global pool
-    // against one copy alone, each round both, interleaved.
     let copies = t[1].min(std::thread::available_parallelism().map_or(1, |n| n.get()));
+    // Reference slices of about 0.4 slice each (alone, then together).
     let iterations = {
         let probe = 2_000_000;
         let s = Instant::now();
         std::hint::black_box(reference_kernel(0.1, probe));
         let per = s.elapsed().as_secs_f64() / probe as f64;
-        ((slice_seconds / per.max(1e-12)) as u64).max(1000)
+        ((0.4 * slice_seconds / per.max(1e-12)) as u64).max(1000)
     };
-    let mut ceiling_rounds = Vec::with_capacity(rounds);
-    for r in 0..rounds {
-        let s = Instant::now();
-        std::hint::black_box(reference_kernel(r as f64, iterations));
-        let alone = s.elapsed().as_secs_f64();
-        let s = Instant::now();
-        rayon::broadcast(|ctx| {
-            if ctx.index() < copies {
-                std::hint::black_box(reference_kernel(r as f64 + ctx.index() as f64, iterations));
-            }
-        });
-        let together = s.elapsed().as_secs_f64();
-        ceiling_rounds.push(copies as f64 * alone / together);
-    }
-    let ceiling = median(&mut ceiling_rounds.clone());
 
     let mut rows = Vec::new();
     for &target in &sizes {
@@ -153,61 +159,81 @@ fn main() {
         let steps = ((slice_seconds / per_step) as u64).max(1);
         run_on(1, &mut sim, 3);
         let mut seconds = [0.0; 2];
-        let mut ratios = Vec::with_capacity(rounds);
-        for _ in 0..rounds {
+        let mut stage_time = [[Duration::ZERO; 3]; 2];
+        let (mut ratios, mut ceilings, mut efficiencies) = (vec![], vec![], vec![]);
+        for r in 0..rounds {
             let mut slice = [0.0; 2];
             for k in 0..2 {
+                sim.reset_timings();
                 let s = Instant::now();
                 run_on(k, &mut sim, steps);
                 slice[k] = s.elapsed().as_secs_f64();
                 seconds[k] += slice[k];
+                for (q, &stage) in STAGES.iter().enumerate() {
+                    stage_time[k][q] += sim.timings().get(stage);
+                }
             }
+            let ceiling = ceiling_now(copies, iterations, r as f64);
             ratios.push(slice[0] / slice[1]);
+            ceilings.push(ceiling);
+            efficiencies.push(slice[0] / slice[1] / ceiling);
         }
         let work = n as f64 * (steps * rounds as u64) as f64;
-        let m = median(&mut ratios);
+        let mut stage_speedups = [0.0; 3];
+        for (q, s) in stage_speedups.iter_mut().enumerate() {
+            *s = stage_time[0][q].as_secs_f64() / stage_time[1][q].as_secs_f64().max(1e-12);
+        }
         rows.push(Row {
             particles: n,
             steps_per_slice: steps,
             rates: [work / seconds[0], work / seconds[1]],
-            speedup: seconds[0] / seconds[1],
-            median: m,
-            min: ratios[0],
-            max: ratios[rounds - 1],
+            total_speedup: seconds[0] / seconds[1],
+            speedup: median(&ratios),
+            min: ratios.iter().copied().fold(f64::MAX, f64::min),
+            max: ratios.iter().copied().fold(f64::MIN, f64::max),
+            ceiling: median(&ceilings),
+            efficiency: median(&efficiencies),
+            stage_speedups,
         });
     }
 
     let mut csv = format!(
-        "particles,steps_per_slice,rounds,rate_{}_threads,rate_{}_threads,speedup,\
-         median_round_speedup,min_round_speedup,max_round_speedup,machine_ceiling\n",
+        "particles,steps_per_slice,rounds,rate_{}_threads,rate_{}_threads,total_speedup,\
+         median_speedup,min_speedup,max_speedup,median_machine_ceiling,median_efficiency,\
+         pairs_speedup,cell_list_speedup,integrate_speedup\n",
         t[0], t[1]
     );
     for r in &rows {
         csv += &format!(
-            "{},{},{},{:.6e},{:.6e},{:.4},{:.4},{:.4},{:.4},{:.4}\n",
+            "{},{},{},{:.6e},{:.6e},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4}\n",
             r.particles,
             r.steps_per_slice,
             rounds,
             r.rates[0],
             r.rates[1],
+            r.total_speedup,
             r.speedup,
-            r.median,
             r.min,
             r.max,
-            ceiling
+            r.ceiling,
+            r.efficiency,
+            r.stage_speedups[0],
+            r.stage_speedups[1],
+            r.stage_speedups[2]
         );
     }
     let csv_path = out.join("thread_scaling.csv");
     std::fs::write(&csv_path, csv).unwrap_or_else(|e| fail(e));
     let x = |r: &Row| (r.particles as f64).log10();
-    let measured: Vec<(f64, f64)> = rows.iter().map(|r| (x(r), r.median)).collect();
-    let lo: Vec<(f64, f64)> = rows.iter().map(|r| (x(r), r.min)).collect();
-    let hi: Vec<(f64, f64)> = rows.iter().map(|r| (x(r), r.max)).collect();
+    let pick = |f: fn(&Row) -> f64| rows.iter().map(|r| (x(r), f(r))).collect::<Vec<_>>();
+    let measured = pick(|r| r.speedup);
+    let lo = pick(|r| r.min);
+    let hi = pick(|r| r.max);
+    let ceiling = pick(|r| r.ceiling);
     let span = rows.first().zip(rows.last()).map_or((3.0, 6.0), |(a, b)| {
         let (a, b) = (x(a), x(b));
         if a < b { (a, b) } else { (a - 0.5, a + 0.5) }
     });
-    let ceil_line = [(span.0, ceiling), (span.1, ceiling)];
     let ratio = t[1] as f64 / t[0] as f64;
     let ideal = [(span.0, ratio), (span.1, ratio)];
     let svg_path = out.join("thread_scaling.svg");
@@ -234,8 +260,8 @@ fn main() {
                 line: false,
             },
             Series {
-                name: "machine ceiling (compute-bound reference)",
-                points: &ceil_line,
+                name: "machine ceiling, compute-bound reference (median of rounds)",
+                points: &ceiling,
                 line: true,
             },
             Series {
@@ -251,61 +277,65 @@ fn main() {
             .iter()
             .map(|r| {
                 format!(
-                    "{{\"particles\":{},\"steps_per_slice\":{},\"particle_steps_per_second\":[{:.6e},{:.6e}],\
-                     \"speedup\":{:.4},\"median_round_speedup\":{:.4},\
-                     \"min_round_speedup\":{:.4},\"max_round_speedup\":{:.4}}}",
+                    "{{\"particles\":{},\"steps_per_slice\":{},\
+                     \"particle_steps_per_second\":[{:.6e},{:.6e}],\"total_speedup\":{:.4},\
+                     \"median_speedup\":{:.4},\"min_speedup\":{:.4},\"max_speedup\":{:.4},\
+                     \"median_machine_ceiling\":{:.4},\"median_efficiency\":{:.4},\
+                     \"stage_speedups\":{{\"dpd-pairs\":{:.4},\"cell-list\":{:.4},\
+                     \"integrate\":{:.4}}}}}",
                     r.particles,
                     r.steps_per_slice,
                     r.rates[0],
                     r.rates[1],
+                    r.total_speedup,
                     r.speedup,
-                    r.median,
                     r.min,
-                    r.max
+                    r.max,
+                    r.ceiling,
+                    r.efficiency,
+                    r.stage_speedups[0],
+                    r.stage_speedups[1],
+                    r.stage_speedups[2]
                 )
             })
             .collect();
         println!(
-            "{{\"threads\":[{},{}],\"rounds\":{},\"machine_ceiling\":{:.4},\
-             \"machine_ceiling_rounds\":[{}],\"sizes\":[{}],\"csv\":\"{}\",\"svg\":\"{}\"}}",
+            "{{\"threads\":[{},{}],\"rounds\":{},\"reference_copies\":{},\"sizes\":[{}],\
+             \"csv\":\"{}\",\"svg\":\"{}\"}}",
             t[0],
             t[1],
             rounds,
-            ceiling,
-            ceiling_rounds
-                .iter()
-                .map(|c| format!("{c:.4}"))
-                .collect::<Vec<_>>()
-                .join(","),
+            copies,
             rows_json.join(","),
             csv_path.display(),
             svg_path.display()
         );
     } else {
         println!(
-            "thread scaling {} -> {} threads, {rounds} interleaved rounds per size",
+            "thread scaling {} -> {} threads, {rounds} interleaved rounds per size \
+             (medians over rounds; ceiling: {copies} copies of a compute-bound kernel)",
             t[0], t[1]
         );
         println!(
-            "machine ceiling for compute-bound work ({copies} copies): {ceiling:.3} \
-             (rounds {:.3}-{:.3})",
-            ceiling_rounds.iter().copied().fold(f64::MAX, f64::min),
-            ceiling_rounds.iter().copied().fold(f64::MIN, f64::max)
-        );
-        println!(
-            "particles  M ps/s ({})  M ps/s ({})  speed-up  median  min-max",
+            "particles  M ps/s ({})  M ps/s ({})  speed-up  min-max        ceiling  \
+             efficiency  pairs  cell list  integrate",
             t[0], t[1]
         );
         for r in &rows {
             println!(
-                "{:>9}  {:>11.3}  {:>11.3}  {:>8.3}  {:>6.3}  {:.3}-{:.3}",
+                "{:>9}  {:>11.3}  {:>11.3}  {:>8.3}  {:.3}-{:.3}  {:>7.3}  {:>10.3}  {:>5.2}  \
+                 {:>9.2}  {:>9.2}",
                 r.particles,
                 r.rates[0] / 1e6,
                 r.rates[1] / 1e6,
                 r.speedup,
-                r.median,
                 r.min,
-                r.max
+                r.max,
+                r.ceiling,
+                r.efficiency,
+                r.stage_speedups[0],
+                r.stage_speedups[1],
+                r.stage_speedups[2]
             );
         }
         println!("wrote {} and {}", csv_path.display(), svg_path.display());
