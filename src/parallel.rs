@@ -123,6 +123,8 @@ pub(crate) fn pair_forces(
         #[cfg(feature = "parallel")]
         let done: Vec<(usize, PairSums)> = if thread_count() > 1 {
             use rayon::prelude::*;
+            // One row per task: rayon's adaptive split cut a phase into pieces of about a
+            // quarter of the rows, and the threads finished up to 10 % apart.
             blocks.into_par_iter().with_max_len(1).map(run).collect()
         } else {
             blocks.into_iter().map(run).collect()
@@ -294,10 +296,10 @@ mod tests {
     use crate::particles::{ParticleId, Particles, SpeciesId};
     use crate::species::{InteractionMatrix, PairParams, Species, SpeciesTable};
 
-    /// The half traversal gives the full traversal's forces and virials to round-off (overwriting
-    /// what the force array held), on boxes
-    /// with one, two, three and many cells per axis, periodic or not, odd and even row counts,
-    /// and two species with different coefficients.
+    /// The half traversal gives the full traversal's forces and virials to round-off
+    /// (overwriting what the force array held), on boxes with one, two, three and many cells
+    /// per axis, periodic or not, odd and even row counts, and two species with different
+    /// coefficients.
     #[test]
     fn half_traversal_matches_full_traversal() {
         let mut species = SpeciesTable::new();
