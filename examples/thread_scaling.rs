@@ -45,6 +45,35 @@ struct Row {
     stage_speedups: [f64; 3],
 }
 
+impl Row {
+    /// `(name, value)` of every column, for the CSV and the JSON alike.
+    fn columns(&self, threads: &[usize]) -> Vec<(String, String)> {
+        let speedups = [
+            ("total_speedup", self.total_speedup),
+            ("median_speedup", self.speedup),
+            ("min_speedup", self.min),
+            ("max_speedup", self.max),
+            ("median_machine_ceiling", self.ceiling),
+            ("median_efficiency", self.efficiency),
+            ("pairs_speedup", self.stage_speedups[0]),
+            ("cell_list_speedup", self.stage_speedups[1]),
+            ("integrate_speedup", self.stage_speedups[2]),
+        ];
+        let mut c = vec![
+            ("particles".to_string(), self.particles.to_string()),
+            ("steps_per_slice".into(), self.steps_per_slice.to_string()),
+        ];
+        for (t, rate) in threads.iter().zip(self.rates) {
+            c.push((
+                format!("particle_steps_per_second_{t}_threads"),
+                format!("{rate:.6e}"),
+            ));
+        }
+        c.extend(speedups.map(|(k, v)| (k.to_string(), format!("{v:.4}"))));
+        c
+    }
+}
+
 fn median(v: &[f64]) -> f64 {
     let mut v = v.to_vec();
     v.sort_by(f64::total_cmp);
@@ -197,30 +226,15 @@ fn main() {
         });
     }
 
-    let mut csv = format!(
-        "particles,steps_per_slice,rounds,rate_{}_threads,rate_{}_threads,total_speedup,\
-         median_speedup,min_speedup,max_speedup,median_machine_ceiling,median_efficiency,\
-         pairs_speedup,cell_list_speedup,integrate_speedup\n",
-        t[0], t[1]
-    );
-    for r in &rows {
-        csv += &format!(
-            "{},{},{},{:.6e},{:.6e},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4}\n",
-            r.particles,
-            r.steps_per_slice,
-            rounds,
-            r.rates[0],
-            r.rates[1],
-            r.total_speedup,
-            r.speedup,
-            r.min,
-            r.max,
-            r.ceiling,
-            r.efficiency,
-            r.stage_speedups[0],
-            r.stage_speedups[1],
-            r.stage_speedups[2]
-        );
+    let mut csv = String::new();
+    for (k, r) in rows.iter().enumerate() {
+        let c = r.columns(&t);
+        if k == 0 {
+            let names: Vec<&str> = c.iter().map(|(n, _)| n.as_str()).collect();
+            csv += &format!("{},rounds\n", names.join(","));
+        }
+        let values: Vec<&str> = c.iter().map(|(_, v)| v.as_str()).collect();
+        csv += &format!("{},{rounds}\n", values.join(","));
     }
     let csv_path = out.join("thread_scaling.csv");
     std::fs::write(&csv_path, csv).unwrap_or_else(|e| fail(e));
@@ -276,27 +290,12 @@ fn main() {
         let rows_json: Vec<String> = rows
             .iter()
             .map(|r| {
-                format!(
-                    "{{\"particles\":{},\"steps_per_slice\":{},\
-                     \"particle_steps_per_second\":[{:.6e},{:.6e}],\"total_speedup\":{:.4},\
-                     \"median_speedup\":{:.4},\"min_speedup\":{:.4},\"max_speedup\":{:.4},\
-                     \"median_machine_ceiling\":{:.4},\"median_efficiency\":{:.4},\
-                     \"stage_speedups\":{{\"dpd-pairs\":{:.4},\"cell-list\":{:.4},\
-                     \"integrate\":{:.4}}}}}",
-                    r.particles,
-                    r.steps_per_slice,
-                    r.rates[0],
-                    r.rates[1],
-                    r.total_speedup,
-                    r.speedup,
-                    r.min,
-                    r.max,
-                    r.ceiling,
-                    r.efficiency,
-                    r.stage_speedups[0],
-                    r.stage_speedups[1],
-                    r.stage_speedups[2]
-                )
+                let fields: Vec<String> = r
+                    .columns(&t)
+                    .into_iter()
+                    .map(|(k, v)| format!("\"{k}\":{v}"))
+                    .collect();
+                format!("{{{}}}", fields.join(","))
             })
             .collect();
         println!(
