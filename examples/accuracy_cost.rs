@@ -2,7 +2,7 @@
 //! and the wall time per unit of simulated time, side by side in one run.
 //!
 //! ```text
-//! cargo run --release --example accuracy_cost -- [--quick] [--out DIR] [--json] [--quiet] [--seed S]
+//! cargo run --release --example accuracy_cost -- [--quick] [--out DIR] [--json] [--quiet] [--seed S] [--threads N]
 //! ```
 //!
 //! Knobs (each row: `knob`, `value`, `error_metric`, `error`, `seconds_per_time_unit`):
@@ -167,6 +167,7 @@ fn reverse_poiseuille_viscosity(
 
 fn main() {
     let args = Args::parse(&["quick", "json", "quiet"]);
+    args.apply_threads();
     let quick = args.flag("quick");
     let json = args.flag("json");
     let quiet = args.flag("quiet") || json;

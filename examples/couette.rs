@@ -4,7 +4,7 @@
 //! ```text
 //! cargo run --release --example couette -- [--height H] [--length L] [--wall-speed U]
 //!     [--density RHO] [--a A] [--gamma G] [--thickness T] [--dt DT] [--equilibrate STEPS]
-//!     [--steps STEPS] [--seed S] [--out DIR] [--json]
+//!     [--steps STEPS] [--seed S] [--threads N] [--out DIR] [--json]
 //! ```
 //!
 //! Writes `profile.csv` (`y,ux,density`) and `profile.svg` (profile against the line fit and the
@@ -18,6 +18,7 @@ use dpd_rbc::prelude::*;
 
 fn main() {
     let args = Args::parse(&["json"]);
+    args.apply_threads();
     let height: f64 = args.get("height", 10.0);
     let length: f64 = args.get("length", 20.0);
     let u: f64 = args.get("wall-speed", 1.0);

@@ -2,14 +2,22 @@
 //! public gradient checker.
 //!
 //! ```text
-//! cargo run --release --example custom_energy
+//! cargo run --release --example custom_energy -- [--threads N] [--out DIR] [--json]
 //! ```
+//!
+//! Writes `gradient_checks.csv` (one row per term and configuration) and `gradient_checks.svg`
+//! (each check's error over its pass bound: the relative error over 1e-6, or the absolute
+//! error over ten times the rounding noise, whichever is smaller) under DIR (default
+//! `out/custom_energy/`).
 //!
 //! The term is a soft confinement between two flat walls at `y = +-h` (a slit, as the channel
 //! walls of a later simulation): `E = (k kT / 2) sum_k max(0, |y_k| - h)^2`. It is plugged into
 //! the same trait as the built-in spring, area and bending terms; a deliberately wrong variant
 //! (the factor 1/2 of the gradient forgotten) shows what the checker reports for a bug.
 
+mod common;
+
+use common::{Args, Series, fail, svg_plot};
 use dpd_rbc::math::{Real, Vector};
 use dpd_rbc::membrane::{
     DeflationProtocol, EnergyTerm, GradientCheckOptions, MembraneError, check_gradient, ring,
@@ -60,26 +68,53 @@ impl EnergyTerm for Slit {
     }
 }
 
-fn report(term: &dyn EnergyTerm, pos: &[Vector]) -> Result<Real, MembraneError> {
+/// One gradient check: the term, the configuration and the checker's report.
+struct Check {
+    term: String,
+    configuration: &'static str,
+    report: dpd_rbc::membrane::GradientReport,
+}
+
+fn check(
+    checks: &mut Vec<Check>,
+    term: &dyn EnergyTerm,
+    configuration: &'static str,
+    pos: &[Vector],
+    quiet: bool,
+) -> Result<Real, MembraneError> {
     let r = check_gradient(term, pos, &GradientCheckOptions::default())?;
-    println!(
-        "{:<14} E = {:>12.6} kT  worst error rel {:.1e} abs {:.1e} (noise {:.0e}) at bead {} axis {}  net F ({:.0e}, {:.0e})  torque {:.0e}  pass {}",
-        term.name(),
-        r.energy,
-        r.worst_relative_error,
-        r.worst_absolute_error,
-        r.noise,
-        r.worst_bead,
-        r.worst_axis,
-        r.net_force.x,
-        r.net_force.y,
-        r.net_torque,
-        r.passes(1e-6)
-    );
-    Ok(r.worst_relative_error)
+    if !quiet {
+        println!(
+            "{:<14} E = {:>12.6} kT  worst error rel {:.1e} abs {:.1e} (noise {:.0e}) at bead {} axis {}  net F ({:.0e}, {:.0e})  torque {:.0e}  pass {}",
+            term.name(),
+            r.energy,
+            r.worst_relative_error,
+            r.worst_absolute_error,
+            r.noise,
+            r.worst_bead,
+            r.worst_axis,
+            r.net_force.x,
+            r.net_force.y,
+            r.net_torque,
+            r.passes(1e-6)
+        );
+    }
+    let worst = r.worst_relative_error;
+    checks.push(Check {
+        term: term.name().to_string(),
+        configuration,
+        report: r,
+    });
+    Ok(worst)
 }
 
 fn main() -> Result<(), MembraneError> {
+    let args = Args::parse(&["json"]);
+    args.apply_threads();
+    let json = args.flag("json");
+    let out = args.out_dir("custom_energy");
+    args.reject_unknown();
+    let mut checks = Vec::new();
     // The paper's biconcave cell (65 % deflation), squeezed by a slit narrower than its width.
     let protocol = DeflationProtocol::paper();
     let cell = protocol.run()?.pop().expect("three shapes");
@@ -96,28 +131,128 @@ fn main() -> Result<(), MembraneError> {
         buggy: true,
         ..slit.clone()
     };
-    println!(
-        "65 % cell: N = {n}, width {:.3} um, slit half-height {:.3} um",
-        cell.shape.width, slit.h
-    );
+    if !json {
+        println!(
+            "65 % cell: N = {n}, width {:.3} um, slit half-height {:.3} um",
+            cell.shape.width, slit.h
+        );
+    }
     let model = protocol.model(0.65)?;
-    let ok = report(&slit, &aligned)?;
-    let bad = report(&buggy, &aligned)?;
+    let ok = check(&mut checks, &slit, "cell", &aligned, json)?;
+    let bad = check(&mut checks, &buggy, "cell", &aligned, json)?;
     // The built-in terms on the same configuration, and on a circle.
     let circle = ring::regular_polygon(n, 3.05, Vector::ZERO, 0.0)?;
     for (label, pos) in [("cell", &aligned), ("circle", &circle)] {
-        println!("-- built-in terms on the {label}");
-        report(model.spring.as_ref().expect("spring"), pos)?;
-        report(model.area.as_ref().expect("area"), pos)?;
-        report(model.bending.as_ref().expect("bending"), pos)?;
-        report(&model, pos)?;
+        if !json {
+            println!("-- built-in terms on the {label}");
+        }
+        check(
+            &mut checks,
+            model.spring.as_ref().expect("spring"),
+            label,
+            pos,
+            json,
+        )?;
+        check(
+            &mut checks,
+            model.area.as_ref().expect("area"),
+            label,
+            pos,
+            json,
+        )?;
+        check(
+            &mut checks,
+            model.bending.as_ref().expect("bending"),
+            label,
+            pos,
+            json,
+        )?;
+        check(&mut checks, &model, label, pos, json)?;
     }
-    println!(
-        "user term passes: {}; buggy user term caught: {}",
-        ok < 1e-6,
-        bad > 1e-2
+    let (passes, caught) = (ok < 1e-6, bad > 1e-2);
+
+    let mut csv = String::from(
+        "term,configuration,energy_kt,worst_relative_error,worst_absolute_error,noise,\
+         worst_bead,worst_axis,net_force_x,net_force_y,net_torque,passes\n",
     );
-    if ok >= 1e-6 || bad <= 1e-2 {
+    for c in &checks {
+        let r = &c.report;
+        csv += &format!(
+            "{},{},{:.9e},{:.3e},{:.3e},{:.3e},{},{},{:.3e},{:.3e},{:.3e},{}\n",
+            c.term,
+            c.configuration,
+            r.energy,
+            r.worst_relative_error,
+            r.worst_absolute_error,
+            r.noise,
+            r.worst_bead,
+            r.worst_axis,
+            r.net_force.x,
+            r.net_force.y,
+            r.net_torque,
+            r.passes(1e-6)
+        );
+    }
+    let csv_path = out.join("gradient_checks.csv");
+    std::fs::write(&csv_path, csv).unwrap_or_else(|e| fail(e));
+    let points: Vec<(f64, f64)> = checks
+        .iter()
+        .enumerate()
+        .map(|(k, c)| {
+            // The checker's pass rule as one number: below 1 (0 in log10) passes.
+            let r = &c.report;
+            let over = (r.worst_relative_error / 1e-6)
+                .min(r.worst_absolute_error / (10.0 * r.noise).max(Real::MIN_POSITIVE));
+            (k as f64, over.max(1e-18).log10())
+        })
+        .collect();
+    let line = [(0.0, 0.0), ((checks.len() - 1) as f64, 0.0)];
+    let svg_path = out.join("gradient_checks.svg");
+    svg_plot(
+        &svg_path,
+        "Gradient checks (order as in gradient_checks.csv)",
+        "check",
+        "log10(error / pass bound)",
+        &[
+            Series {
+                name: "min(rel. error / 1e-6, abs. error / 10 noise)",
+                points: &points,
+                line: false,
+            },
+            Series {
+                name: "pass bound",
+                points: &line,
+                line: true,
+            },
+        ],
+    );
+    if json {
+        let rows: Vec<String> = checks
+            .iter()
+            .map(|c| {
+                format!(
+                    "{{\"term\":\"{}\",\"configuration\":\"{}\",\"energy_kt\":{:e},\
+                     \"worst_relative_error\":{:e},\"passes\":{}}}",
+                    c.term,
+                    c.configuration,
+                    c.report.energy,
+                    c.report.worst_relative_error,
+                    c.report.passes(1e-6)
+                )
+            })
+            .collect();
+        println!(
+            "{{\"beads\":{n},\"user_term_passes\":{passes},\"buggy_term_caught\":{caught},\
+             \"checks\":[{}],\"csv\":\"{}\",\"svg\":\"{}\"}}",
+            rows.join(","),
+            csv_path.display(),
+            svg_path.display()
+        );
+    } else {
+        println!("user term passes: {passes}; buggy user term caught: {caught}");
+        println!("wrote {} and {}", csv_path.display(), svg_path.display());
+    }
+    if !passes || !caught {
         std::process::exit(1);
     }
     Ok(())

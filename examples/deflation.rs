@@ -2,7 +2,7 @@
 //! springs) to 85 %, 75 % and 65 % of its area and write the relaxed shapes.
 //!
 //! ```text
-//! cargo run --release --example deflation -- [--beads N] [--out DIR] [--json]
+//! cargo run --release --example deflation -- [--beads N] [--threads N] [--out DIR] [--json]
 //! ```
 //!
 //! Writes `DIR/shape_85.csv`, `shape_75.csv`, `shape_65.csv` (`x,y` per line, um, centred on the
@@ -37,8 +37,14 @@ fn parse_args() -> Result<Args, String> {
             }
             "--out" => args.out = PathBuf::from(it.next().ok_or("--out needs a value")?),
             "--json" => args.json = true,
+            // The deflation is serial; the flag sizes the pool like every example's.
+            "--threads" => {
+                let v = it.next().ok_or("--threads needs a value")?;
+                let n: usize = v.parse().map_err(|e| format!("--threads {v}: {e}"))?;
+                dpd_rbc::parallel::set_thread_count(n).map_err(|e| e.to_string())?;
+            }
             "-h" | "--help" => {
-                println!("usage: deflation [--beads N] [--out DIR] [--json]");
+                println!("usage: deflation [--beads N] [--threads N] [--out DIR] [--json]");
                 std::process::exit(0);
             }
             other => return Err(format!("unknown argument `{other}` (try --help)")),

@@ -29,9 +29,7 @@ fn main() {
     let steps: u64 = args.get("steps", 5000);
     let seed: u64 = args.get("seed", 1);
     let json = args.flag("json");
-    if let Some(threads) = args.maybe::<usize>("threads") {
-        dpd_rbc::parallel::set_thread_count(threads).unwrap_or_else(|e| fail(e));
-    }
+    args.apply_threads();
     let out = args.out_dir("fluid");
     args.reject_unknown();
 

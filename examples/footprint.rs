@@ -1,7 +1,8 @@
 //! Memory and speed of the bare fluid (no observables): resident memory per particle after the
 //! build and after stepping, and particle-steps/s of `sim.step()` alone.
 //!
-//! `cargo run --release --example footprint -- PARTICLES STEPS` (Linux: reads /proc/self/status).
+//! `cargo run --release --example footprint -- PARTICLES STEPS [--threads N]` (Linux: reads
+//! /proc/self/status; without `--threads` rayon honours `RAYON_NUM_THREADS`).
 
 use dpd_rbc::prelude::*;
 use std::time::Instant;
@@ -18,7 +19,17 @@ fn rss_kib() -> f64 {
 }
 
 fn main() {
-    let mut args = std::env::args().skip(1);
+    // `--threads N` anywhere; the rest positional.
+    let mut raw: Vec<String> = std::env::args().skip(1).collect();
+    if let Some(k) = raw.iter().position(|a| a == "--threads") {
+        let n: usize = raw
+            .get(k + 1)
+            .and_then(|v| v.parse().ok())
+            .expect("--threads N");
+        dpd_rbc::parallel::set_thread_count(n).expect("--threads");
+        raw.drain(k..(k + 2).min(raw.len()));
+    }
+    let mut args = raw.into_iter();
     let particles: f64 = args
         .next()
         .map_or(600_000.0, |a| a.parse().expect("PARTICLES"));

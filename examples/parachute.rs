@@ -50,9 +50,7 @@ fn main() {
     let snapshot_every: f64 = args.get("snapshot-every", 5.0);
     let json = args.flag("json");
     let quiet = args.flag("quiet") || json;
-    if let Some(threads) = args.maybe::<usize>("threads") {
-        dpd_rbc::parallel::set_thread_count(threads).unwrap_or_else(|e| fail(e));
-    }
+    args.apply_threads();
     let out = args.out_dir("parachute");
     args.reject_unknown();
 

@@ -5,7 +5,7 @@
 //! cargo run --release --example poiseuille -- [--height H] [--length L] [--density RHO]
 //!     [--a A] [--gamma G] [--mass M] [--force F | --mean-velocity U] [--thickness T]
 //!     [--wall-density RHO_W] [--adaptive-wall-force] [--dt DT]
-//!     [--equilibrate STEPS] [--steps STEPS] [--seed S] [--reverse] [--out DIR] [--json] [--quiet]
+//!     [--equilibrate STEPS] [--steps STEPS] [--seed S] [--reverse] [--threads N] [--out DIR] [--json] [--quiet]
 //! ```
 //!
 //! `H` is the fluid height (the box adds two walls of thickness `T`, default 1 r_c); with
@@ -31,6 +31,7 @@ use dpd_rbc::prelude::*;
 
 fn main() {
     let args = Args::parse(&["json", "reverse", "quiet", "adaptive-wall-force"]);
+    args.apply_threads();
     let height: f64 = args.get("height", 10.0);
     let length: f64 = args.get("length", 40.0);
     let density: f64 = args.get("density", 6.0);

@@ -2,7 +2,7 @@
 //!
 //! ```text
 //! cargo run --release --example run_scene -- examples/scenes/parachute.toml [--out DIR]
-//!     [--steps N] [--resume CHECKPOINT] [--quiet]
+//!     [--steps N] [--resume CHECKPOINT] [--threads N] [--quiet]
 //! ```
 //!
 //! The scene (TOML, or JSON for a `.json` file) says how many steps to run, how often to write
@@ -42,6 +42,14 @@ fn run() -> dpd_rbc::Result<()> {
             "--steps" => steps = args.next().and_then(|s| s.parse::<u64>().ok()),
             "--quiet" => quiet = true,
             "--resume" => resume = args.next().map(PathBuf::from),
+            "--threads" => {
+                let v = args.next().unwrap_or_default();
+                let n = v.parse::<usize>().unwrap_or_else(|_| {
+                    eprintln!("--threads: cannot parse `{v}`");
+                    std::process::exit(2);
+                });
+                dpd_rbc::parallel::set_thread_count(n)?;
+            }
             s if s.starts_with("--") => {
                 eprintln!("unknown option {s}");
                 std::process::exit(2);
@@ -51,7 +59,8 @@ fn run() -> dpd_rbc::Result<()> {
     }
     let Some(path) = path else {
         eprintln!(
-            "usage: run_scene SCENE.toml [--out DIR] [--steps N] [--resume CHECKPOINT] [--quiet]"
+            "usage: run_scene SCENE.toml [--out DIR] [--steps N] [--resume CHECKPOINT] [--threads N] \
+             [--quiet]"
         );
         std::process::exit(2);
     };

@@ -122,9 +122,7 @@ fn run(scene: &ShearCell, strains: f64, quiet: bool) -> RunResult {
 
 fn main() {
     let args = Args::parse(&["json", "quiet", "sweep"]);
-    if let Some(threads) = args.maybe::<usize>("threads") {
-        dpd_rbc::parallel::set_thread_count(threads).unwrap_or_else(|e| fail(e));
-    }
+    args.apply_threads();
     let d = ShearCell::default();
     let scene = ShearCell {
         shear_rate: args.get("shear-rate", d.shear_rate),

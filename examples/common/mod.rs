@@ -80,6 +80,14 @@ impl Args {
         }
     }
 
+    /// Sizes the global thread pool from `--threads N`; without it rayon honours
+    /// `RAYON_NUM_THREADS` (default: one thread per core). Call before the first step.
+    pub fn apply_threads(&self) {
+        if let Some(threads) = self.maybe::<usize>("threads") {
+            dpd_rbc::parallel::set_thread_count(threads).unwrap_or_else(|e| fail(e));
+        }
+    }
+
     /// The output folder (`--out`, default `out/<name>`), created.
     pub fn out_dir(&self, name: &str) -> PathBuf {
         let dir: PathBuf = self.get("out", PathBuf::from("out").join(name));
