@@ -16,7 +16,7 @@
 //!     [--threads 1,2] [--slice-seconds 0.25] [--rounds 12] [--out DIR] [--json]
 //! ```
 //! Writes `thread_scaling.csv` and `thread_scaling.svg` under DIR (default
-//! `out/thread_scaling/`). Without the `parallel` feature every pool steps serially.
+//! `out/thread_scaling/`). Needs the `parallel` feature (on by default).
 
 mod common;
 
