@@ -68,11 +68,42 @@ impl EnergyTerm for Slit {
     }
 }
 
+/// Relative-error tolerance of a passing check (`GradientReport::passes`).
+const PASS_TOL: Real = 1e-6;
+
 /// One gradient check: the term, the configuration and the checker's report.
 struct Check {
     term: String,
     configuration: &'static str,
     report: dpd_rbc::membrane::GradientReport,
+}
+
+impl Check {
+    /// `(name, value)` of every column, for the CSV and the JSON alike (the text values, term
+    /// and configuration, are the first two).
+    fn columns(&self) -> [(&'static str, String); 12] {
+        let r = &self.report;
+        [
+            ("term", self.term.clone()),
+            ("configuration", self.configuration.to_string()),
+            ("energy_kt", format!("{:.9e}", r.energy)),
+            (
+                "worst_relative_error",
+                format!("{:.3e}", r.worst_relative_error),
+            ),
+            (
+                "worst_absolute_error",
+                format!("{:.3e}", r.worst_absolute_error),
+            ),
+            ("noise", format!("{:.3e}", r.noise)),
+            ("worst_bead", r.worst_bead.to_string()),
+            ("worst_axis", r.worst_axis.to_string()),
+            ("net_force_x", format!("{:.3e}", r.net_force.x)),
+            ("net_force_y", format!("{:.3e}", r.net_force.y)),
+            ("net_torque", format!("{:.3e}", r.net_torque)),
+            ("passes", r.passes(PASS_TOL).to_string()),
+        ]
+    }
 }
 
 fn check(
@@ -96,7 +127,7 @@ fn check(
             r.net_force.x,
             r.net_force.y,
             r.net_torque,
-            r.passes(1e-6)
+            r.passes(PASS_TOL)
         );
     }
     let worst = r.worst_relative_error;
@@ -169,29 +200,17 @@ fn main() -> Result<(), MembraneError> {
         )?;
         check(&mut checks, &model, label, pos, json)?;
     }
-    let (passes, caught) = (ok < 1e-6, bad > 1e-2);
+    let (passes, caught) = (ok < PASS_TOL, bad > 1e-2);
 
-    let mut csv = String::from(
-        "term,configuration,energy_kt,worst_relative_error,worst_absolute_error,noise,\
-         worst_bead,worst_axis,net_force_x,net_force_y,net_torque,passes\n",
-    );
-    for c in &checks {
-        let r = &c.report;
-        csv += &format!(
-            "{},{},{:.9e},{:.3e},{:.3e},{:.3e},{},{},{:.3e},{:.3e},{:.3e},{}\n",
-            c.term,
-            c.configuration,
-            r.energy,
-            r.worst_relative_error,
-            r.worst_absolute_error,
-            r.noise,
-            r.worst_bead,
-            r.worst_axis,
-            r.net_force.x,
-            r.net_force.y,
-            r.net_torque,
-            r.passes(1e-6)
-        );
+    let mut csv = String::new();
+    for (k, c) in checks.iter().enumerate() {
+        let cols = c.columns();
+        if k == 0 {
+            let names: Vec<&str> = cols.iter().map(|(n, _)| *n).collect();
+            csv += &format!("{}\n", names.join(","));
+        }
+        let values: Vec<&str> = cols.iter().map(|(_, v)| v.as_str()).collect();
+        csv += &format!("{}\n", values.join(","));
     }
     let csv_path = out.join("gradient_checks.csv");
     std::fs::write(&csv_path, csv).unwrap_or_else(|e| fail(e));
@@ -201,7 +220,7 @@ fn main() -> Result<(), MembraneError> {
         .map(|(k, c)| {
             // The checker's pass rule as one number: below 1 (0 in log10) passes.
             let r = &c.report;
-            let over = (r.worst_relative_error / 1e-6)
+            let over = (r.worst_relative_error / PASS_TOL)
                 .min(r.worst_absolute_error / (10.0 * r.noise).max(Real::MIN_POSITIVE));
             (k as f64, over.max(1e-18).log10())
         })
@@ -230,15 +249,16 @@ fn main() -> Result<(), MembraneError> {
         let rows: Vec<String> = checks
             .iter()
             .map(|c| {
-                format!(
-                    "{{\"term\":\"{}\",\"configuration\":\"{}\",\"energy_kt\":{:e},\
-                     \"worst_relative_error\":{:e},\"passes\":{}}}",
-                    c.term,
-                    c.configuration,
-                    c.report.energy,
-                    c.report.worst_relative_error,
-                    c.report.passes(1e-6)
-                )
+                let fields: Vec<String> = c
+                    .columns()
+                    .iter()
+                    .enumerate()
+                    .map(|(k, (name, v))| match k {
+                        0 | 1 => format!("\"{name}\":\"{v}\""),
+                        _ => format!("\"{name}\":{v}"),
+                    })
+                    .collect();
+                format!("{{{}}}", fields.join(","))
             })
             .collect();
         println!(
