@@ -19,7 +19,8 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use common::Progress;
-use dpd_rbc::output::{Format, Observer, OutputSpec, Writer};
+use dpd_rbc::observe::Observer;
+use dpd_rbc::output::{Format, OutputSpec, Writer};
 use dpd_rbc::scene::Scene;
 
 fn main() {
@@ -145,6 +146,9 @@ struct ProgressObserver {
 }
 
 impl Observer for ProgressObserver {
+    fn name(&self) -> &str {
+        "progress"
+    }
     fn every(&self) -> u64 {
         self.every
     }

@@ -1,47 +1,71 @@
-//! Checkpoints: the whole state of a [`Simulation`] in one file, restored bit for bit.
+//! Checkpoints: the state of a [`Simulation`] in one file, restored bit for bit.
 //!
-//! A resumed run is bit-identical to an uninterrupted one: the file holds every per-particle
-//! field in storage order (positions, velocities, forces, ids, species, the integrator's
-//! predicted velocities and the barrier's previous positions), the step counter and seed (the
-//! noise is a hash of both), the cells with their last membrane forces and references, the
-//! counters, walls, body force, integrator, species and resolved pair table. Only the wall-time
-//! [`Timings`](crate::effects::Timings) start again from zero.
+//! A resumed run is bit-identical to an uninterrupted one. The file holds the scene's
+//! configuration (what the builder was told) and the state: every per-particle field in
+//! storage order (positions, velocities, forces, ids, species, the integrator's predicted
+//! velocities), the step counter (the noise is a hash of it and the seed), each cell's
+//! particles and last membrane forces, the last good state if kept, and each part's own state
+//! (the DPD force's last sums, the bounce-back's and barrier's counts, the near-wall force's
+//! learnt potential, an external force's pulls). Caches (the cell list, the id index, the
+//! time-step report, the barrier's previous positions) are rebuilt on load, so reshaping a
+//! cache changes no file; the wall-time [`Timings`](crate::effects::Timings) start again
+//! from zero.
 //!
-//! # Format (version 1)
+//! # Format (version 2)
 //!
 //! ```text
-//! DPD-RBC CHECKPOINT v1 <payload bytes> <FNV-1a 64 of the payload, 16 hex digits>\n
-//! <payload: the state as JSON>
+//! DPD-RBC CHECKPOINT v2 <payload bytes> <FNV-1a 64 of the payload, 16 hex digits>\n
+//! <payload: {"config": ..., "state": ..., "forces": [[name, state], ...],
+//!            "boundaries": [[name, state], ...]} as JSON>
 //! ```
 //!
 //! The payload is JSON written by `serde_json`: its float formatting (ryu) writes the shortest
 //! decimal that parses back to the same `f64`, and the crate enables `serde_json`'s
 //! `float_roundtrip` so that parsing is exact too (`tests/checkpoint.rs` checks random bit
 //! patterns). The length and checksum catch truncated and damaged files; a file that passes them
-//! is still checked for consistency (array lengths, species indices, bead ids) before it is
-//! accepted. A file is written to a temporary sibling and renamed over the target, so a crash
-//! never leaves a torn checkpoint.
+//! is rebuilt through the builder's own validation and checked for consistency (array lengths,
+//! species indices, bead ids, the parts of the step) before it is accepted. Version 1 files
+//! (which stored the simulation's caches) are refused with
+//! [`Error::CheckpointVersion`]. A file is written to a temporary sibling and renamed over the
+//! target, so a crash never leaves a torn checkpoint.
+//!
+//! A scene with user parts (forces or boundaries given to the builder) is saved with their
+//! names and states; it is loaded with [`Simulation::load_with`], which adds the same parts
+//! again before their states are restored.
 
 use std::path::Path;
 
+use serde::{Deserialize, Serialize};
+
+use crate::cells::{Cell, CellState};
 use crate::error::{Error, Result};
-use crate::math::Real;
-use crate::neighbors::{CellGrid, CellList};
-use crate::simulation::Simulation;
+use crate::guard::GoodState;
+use crate::particles::Particles;
+use crate::simulation::{Config, Simulation, SimulationBuilder};
 
 /// The format version this build writes and reads.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 
 /// First bytes of every checkpoint file.
 pub const MAGIC: &str = "DPD-RBC CHECKPOINT v";
 
-/// The derived tables of a simulation that a loaded state must agree with.
-pub(crate) struct View<'a> {
-    pub inv_mass: &'a [Real],
-    pub is_membrane: &'a [bool],
-    pub drift: &'a [bool],
-    pub index_of: &'a [u32],
-    pub cell_list: &'a CellList,
+/// The payload of a checkpoint.
+#[derive(Debug, Serialize, Deserialize)]
+struct Payload {
+    config: Config,
+    state: State,
+    forces: Vec<(String, Option<serde_json::Value>)>,
+    boundaries: Vec<(String, Option<serde_json::Value>)>,
+}
+
+/// The state of the system at a step.
+#[derive(Debug, Serialize, Deserialize)]
+struct State {
+    step: u64,
+    steps_taken: u64,
+    particles: Particles,
+    cells: Vec<CellState>,
+    good: Option<GoodState>,
 }
 
 /// FNV-1a, 64 bit: a cheap checksum against damaged files (not against tampering).
@@ -56,7 +80,27 @@ fn fnv1a64(bytes: &[u8]) -> u64 {
 
 /// The checkpoint bytes of `sim`.
 pub fn to_bytes(sim: &Simulation) -> Result<Vec<u8>> {
-    let payload = serde_json::to_vec(sim).map_err(|e| Error::Checkpoint {
+    let payload = Payload {
+        config: sim.config.clone(),
+        state: State {
+            step: sim.system.step,
+            steps_taken: sim.steps_taken,
+            particles: sim.system.particles.clone(),
+            cells: sim.system.cells.iter().map(Cell::state).collect(),
+            good: sim.good.clone(),
+        },
+        forces: sim
+            .forces
+            .iter()
+            .map(|f| (f.name().to_string(), f.save_state()))
+            .collect(),
+        boundaries: sim
+            .boundaries
+            .iter()
+            .map(|b| (b.name().to_string(), b.save_state()))
+            .collect(),
+    };
+    let payload = serde_json::to_vec(&payload).map_err(|e| Error::Checkpoint {
         path: String::new(),
         reason: format!("cannot serialise the state: {e} (non-finite values?)"),
     })?;
@@ -72,6 +116,15 @@ pub fn to_bytes(sim: &Simulation) -> Result<Vec<u8>> {
 
 /// Restores a simulation from checkpoint bytes; `path` names the source in errors.
 pub fn from_bytes(bytes: &[u8], path: &str) -> Result<Simulation> {
+    from_bytes_with(bytes, path, |b| b)
+}
+
+/// [`from_bytes`] for a scene with user parts: `parts` adds them to the rebuilt builder.
+pub fn from_bytes_with(
+    bytes: &[u8],
+    path: &str,
+    parts: impl FnOnce(SimulationBuilder) -> SimulationBuilder,
+) -> Result<Simulation> {
     let bad = |reason: String| Error::Checkpoint {
         path: path.to_string(),
         reason,
@@ -120,17 +173,136 @@ pub fn from_bytes(bytes: &[u8], path: &str) -> Result<Simulation> {
             "damaged: payload checksum {found:016x}, the header says {sum:016x}"
         )));
     }
-    let sim: Simulation = serde_json::from_slice(payload)
+    let payload: Payload = serde_json::from_slice(payload)
         .map_err(|e| bad(format!("payload does not decode: {e}")))?;
-    validate(&sim).map_err(bad)?;
+    restore(payload, parts).map_err(|e| match e {
+        Error::Checkpoint { reason, .. } => bad(reason),
+        e => bad(format!("the saved scene does not build: {e}")),
+    })
+}
+
+/// Rebuilds the simulation of a decoded payload.
+fn restore(
+    payload: Payload,
+    parts: impl FnOnce(SimulationBuilder) -> SimulationBuilder,
+) -> Result<Simulation> {
+    let Payload {
+        config,
+        state,
+        forces,
+        boundaries,
+    } = payload;
+    let invalid = |reason: String| Error::Checkpoint {
+        path: String::new(),
+        reason,
+    };
+    check_particles(&config, &state).map_err(invalid)?;
+    let builder = parts(SimulationBuilder::from_config(config));
+    let cell_states = state.cells;
+    let mut sim = builder.restore(state.particles, |config| {
+        rebuild_cells(config, cell_states).map_err(invalid)
+    })?;
+    sim.system.step = state.step;
+    sim.steps_taken = state.steps_taken;
+    if sim.good.is_some() != state.good.is_some() {
+        return Err(invalid(
+            "the last good state does not match the guard settings".into(),
+        ));
+    }
+    sim.good = state.good;
+    let names: Vec<&str> = sim.forces.iter().map(|f| f.name()).collect();
+    check_part_names("force", &names, &forces)?;
+    for (f, (_, state)) in sim.forces.iter_mut().zip(forces) {
+        if let Some(state) = state {
+            f.load_state(state)?;
+        }
+    }
+    let names: Vec<&str> = sim.boundaries.iter().map(|b| b.name()).collect();
+    check_part_names("boundary", &names, &boundaries)?;
+    for (b, (_, state)) in sim.boundaries.iter_mut().zip(boundaries) {
+        if let Some(state) = state {
+            b.load_state(state)?;
+        }
+    }
+    let p = &sim.system.particles;
+    for c in &sim.system.cells {
+        if let Some(b) = c.beads.iter().find(|&&b| {
+            sim.system
+                .index_of(b)
+                .is_none_or(|k| p.species[k] != c.membrane)
+        }) {
+            return Err(invalid(format!(
+                "bead {b} of a cell is not a particle of its membrane species"
+            )));
+        }
+    }
     Ok(sim)
 }
 
-/// Checks that a decoded state is one the step loop can run without indexing out of bounds.
-fn validate(sim: &Simulation) -> std::result::Result<(), String> {
-    let p = sim.particles();
-    let n = p.len();
-    let s = sim.species().len();
+/// Refuses a saved part list that differs from the one the scene rebuilds.
+fn check_part_names(
+    kind: &str,
+    names: &[&str],
+    saved: &[(String, Option<serde_json::Value>)],
+) -> Result<()> {
+    let saved_names: Vec<&str> = saved.iter().map(|(n, _)| n.as_str()).collect();
+    if names != saved_names {
+        return Err(Error::Checkpoint {
+            path: String::new(),
+            reason: format!(
+                "the saved {kind} list is {saved_names:?} but the scene rebuilds {names:?}; a \
+                 scene with user parts is loaded with Simulation::load_with, adding the same parts"
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// The cells of `config` around the saved particles of each.
+fn rebuild_cells(config: &Config, saved: Vec<CellState>) -> std::result::Result<Vec<Cell>, String> {
+    if saved.len() != config.cells.len() {
+        return Err(format!(
+            "{} saved cells for the {} of the scene",
+            saved.len(),
+            config.cells.len()
+        ));
+    }
+    let mut cells = Vec::with_capacity(saved.len());
+    for (k, (c, s)) in config.cells.iter().zip(saved).enumerate() {
+        let fail = |e: Error| format!("cell {k}: {e}");
+        let mass = config.species.get(c.membrane).map_err(fail)?.mass;
+        let model = c.model(config.kt).map_err(fail)?;
+        let beads = c.placed_beads().map_err(fail)?;
+        if s.beads.len() != beads.len() || s.membrane_force.len() != beads.len() {
+            return Err(format!(
+                "cell {k}: {} beads and {} membrane forces saved for a shape of {}",
+                s.beads.len(),
+                s.membrane_force.len(),
+                beads.len()
+            ));
+        }
+        let mut cell = Cell::from_config(
+            c,
+            &model,
+            &beads,
+            s.beads,
+            s.cytosol_ids,
+            config.integrator.dt,
+            mass,
+        )
+        .map_err(fail)?;
+        cell.membrane_force = s.membrane_force;
+        cells.push(cell);
+    }
+    Ok(cells)
+}
+
+/// Checks that the saved particle arrays are ones the step can run without indexing out of
+/// bounds.
+fn check_particles(config: &Config, state: &State) -> std::result::Result<(), String> {
+    let p = &state.particles;
+    let n = p.position.len();
+    let s = config.species.len();
     for (name, len) in [
         ("velocity", p.velocity.len()),
         ("force", p.force.len()),
@@ -141,7 +313,7 @@ fn validate(sim: &Simulation) -> std::result::Result<(), String> {
             return Err(format!("{len} particle {name}s for {n} positions"));
         }
     }
-    let predicted = if sim.integrator().needs_prediction() {
+    let predicted = if config.integrator.needs_prediction() {
         n
     } else {
         0
@@ -152,51 +324,16 @@ fn validate(sim: &Simulation) -> std::result::Result<(), String> {
             p.predicted_velocity.len()
         ));
     }
-    let previous = if sim.cells().is_empty() { 0 } else { n };
-    if p.previous_position.len() != previous {
-        return Err(format!(
-            "{} previous positions, expected {previous}",
-            p.previous_position.len()
-        ));
-    }
     if let Some(k) = p.species.iter().position(|sp| sp.index() >= s) {
         return Err(format!(
             "particle {} has species {} of {s}",
             p.id[k], p.species[k].0
         ));
     }
-    let v = sim.checkpoint_view();
-    if v.inv_mass.len() != s || v.is_membrane.len() != s || v.drift.len() != s {
-        return Err(format!("per-species tables do not cover the {s} species"));
-    }
-    if !sim.dpd().table().is_dense(s) {
-        return Err(format!("the pair table does not cover the {s} species"));
-    }
-    if *v.cell_list.grid() != CellGrid::new(sim.domain(), sim.dpd().cutoff()) {
-        return Err("the cell grid does not match the box and cutoff".into());
-    }
-    if !sim.cells().is_empty() {
-        // Every particle id maps to its storage index (bead lookups rely on it).
-        for (k, id) in p.id.iter().enumerate() {
-            if v.index_of.get(id.0 as usize) != Some(&(k as u32)) {
-                return Err(format!("particle index does not match particle {id}"));
-            }
-        }
-        for (c, cell) in sim.cells().iter().enumerate() {
-            if cell.membrane_force.len() != cell.beads.len() {
-                return Err(format!("cell {c}: membrane forces do not match its beads"));
-            }
-            if cell.membrane.index() >= s {
-                return Err(format!("cell {c}: membrane species out of range"));
-            }
-            if let Some(b) = cell.beads.iter().find(|b| {
-                v.index_of
-                    .get(b.0 as usize)
-                    .is_none_or(|&i| i as usize >= n)
-            }) {
-                return Err(format!("cell {c}: bead {b} is not a particle"));
-            }
-        }
+    let mut ids = p.id.clone();
+    ids.sort_unstable();
+    if let Some(w) = ids.windows(2).find(|w| w[0] == w[1]) {
+        return Err(format!("particle id {} appears twice", w[0]));
     }
     Ok(())
 }
@@ -244,11 +381,21 @@ impl Simulation {
     /// Loads a state saved by [`save`](Self::save). Stepping it gives the same trajectory, bit
     /// for bit, as the run that saved it. A missing file is [`Error::Io`], a file of another
     /// format version [`Error::CheckpointVersion`], a damaged, truncated or inconsistent one
-    /// [`Error::Checkpoint`].
+    /// [`Error::Checkpoint`] (also a scene with user parts: use [`load_with`](Self::load_with)).
     pub fn load(path: impl AsRef<Path>) -> Result<Simulation> {
+        Self::load_with(path, |b| b)
+    }
+
+    /// Loads a state saved by [`save`](Self::save) from a scene with user parts: `parts` adds
+    /// them to the rebuilt builder (the same parts in the same order as when it was built;
+    /// their saved states are then restored into them).
+    pub fn load_with(
+        path: impl AsRef<Path>,
+        parts: impl FnOnce(SimulationBuilder) -> SimulationBuilder,
+    ) -> Result<Simulation> {
         let path = path.as_ref();
         let bytes = std::fs::read(path).map_err(|e| Error::io(path, "read", e))?;
-        from_bytes(&bytes, &path.display().to_string())
+        from_bytes_with(&bytes, &path.display().to_string(), parts)
     }
 }
 

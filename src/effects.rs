@@ -1,16 +1,18 @@
 //! The effects a scene holds, and what each costs.
 //!
 //! A built [`Simulation`](crate::Simulation) holds exactly the effects its builder was given:
-//! no random force at `kT = 0`, no body force unless one was set, and so on. The step loop
-//! visits nothing else. [`Effect`] names them; [`Timings`] accumulates wall time per [`Stage`] and
-//! [`WorkCounters`] counts the work each did, so a test can check that an absent effect did none.
+//! no random force at `kT = 0`, no body force unless one was set, and so on. The step runs the
+//! simulation's parts (integrator, forces, boundaries) and nothing else; [`Effect`] names what
+//! each part brings, [`Timings`] accumulates wall time per [`Stage`] and [`WorkCounters`]
+//! counts the work each did, so a test can check that an absent effect did none. All three are
+//! read from the parts, so they cannot disagree with what the step runs.
 
 use std::time::Duration;
 
 use serde::{Deserialize, Serialize};
 
-/// One effect of a scene (a stage of the step loop).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+/// One effect of a scene.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 #[non_exhaustive]
 pub enum Effect {
     /// Modified velocity-Verlet update of the mobile particles (always present).
@@ -35,8 +37,12 @@ pub enum Effect {
     WallBounceBack,
     /// The adaptive near-wall force ([`crate::boundary::AdaptiveWallForce`]).
     WallForce,
+    /// Forces on chosen particles ([`crate::forces::ExternalForce`]).
+    ExternalForce,
     /// Checks for non-finite or runaway values.
     StabilityGuard,
+    /// An effect of a user-defined part, by the part's name.
+    Custom(&'static str),
 }
 
 impl Effect {
@@ -54,7 +60,9 @@ impl Effect {
             Effect::MembraneBarrier => "membrane-barrier",
             Effect::WallBounceBack => "wall-bounce-back",
             Effect::WallForce => "wall-force",
+            Effect::ExternalForce => "external-force",
             Effect::StabilityGuard => "stability-guard",
+            Effect::Custom(name) => name,
         }
     }
 }
@@ -67,15 +75,14 @@ impl std::fmt::Display for Effect {
 
 /// A stage of the step loop: one timed unit of work. A stage serves one or more effects (the
 /// three DPD terms share one fused pair loop, [`Stage::DpdPairs`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 #[non_exhaustive]
 pub enum Stage {
     /// The two velocity-Verlet half steps.
     Integrate,
-    /// Periodic wrap. The wrap runs in the cell sort's pass over the positions and
-    /// its time is part of [`Stage::CellList`]; no step records this stage any more.
+    /// Periodic wrap of the positions into the box.
     PeriodicWrap,
-    /// Cell sort and rebuild (with the periodic wrap).
+    /// Cell sort and rebuild of the id index.
     CellList,
     /// The fused DPD pair loop (conservative, dissipative and random terms the scene holds).
     DpdPairs,
@@ -89,8 +96,12 @@ pub enum Stage {
     WallBounceBack,
     /// The adaptive near-wall force (sampling the density while it adapts, and the force).
     WallForce,
+    /// Forces on chosen particles.
+    ExternalForce,
     /// The stability guard.
     StabilityGuard,
+    /// A user-defined part, by its name.
+    Custom(&'static str),
 }
 
 impl Stage {
@@ -106,7 +117,9 @@ impl Stage {
             Stage::Barrier => "barrier",
             Stage::WallBounceBack => "wall-bounce-back",
             Stage::WallForce => "wall-force",
+            Stage::ExternalForce => "external-force",
             Stage::StabilityGuard => "stability-guard",
+            Stage::Custom(name) => name,
         }
     }
 }

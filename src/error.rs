@@ -172,6 +172,14 @@ impl From<crate::membrane::MembraneError> for Error {
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
 impl Error {
+    /// A checkpoint whose state of part `part` cannot be restored.
+    pub(crate) fn part_state(part: &str, reason: impl std::fmt::Display) -> Self {
+        Error::Checkpoint {
+            path: String::new(),
+            reason: format!("the state of part `{part}`: {reason}"),
+        }
+    }
+
     /// Shorthand for [`Error::InvalidParameter`].
     pub fn invalid(
         name: &'static str,

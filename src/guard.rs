@@ -46,6 +46,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Result};
 use crate::math::{Real, Vector};
 use crate::particles::ParticleId;
+use crate::system::System;
 
 /// Largest `w dt` of the DPD friction the builder accepts (see the module docs).
 pub const FRICTION_PHASE_LIMIT: Real = 2.0;
@@ -248,4 +249,37 @@ pub(crate) fn bad_bond(beads: &[Vector], l0: Real) -> Option<(usize, Real)> {
         let l = (beads[(k + 1) % n] - beads[k]).length();
         (!(BOND_COMPRESSION_LIMIT * l0..=BOND_STRETCH_LIMIT * l0).contains(&l)).then_some((k, l))
     })
+}
+
+/// The guard's particle test, particle by particle (after the fused test in the closing kick
+/// failed): the first particle in storage order with a non-finite position, velocity or force,
+/// or a displacement `|v| dt` above `limit` (`r_c`), as [`Error::Unstable`].
+pub(crate) fn find_bad_particle(system: &System, limit: Real, hint: &str) -> Result<()> {
+    let p = system.particles();
+    let dt = system.dt();
+    for k in 0..p.len() {
+        let (quantity, value) = if !p.position[k].is_finite() {
+            ("position", p.position[k].length())
+        } else if !p.velocity[k].is_finite() {
+            ("velocity", p.velocity[k].length())
+        } else if !p.force[k].is_finite() {
+            ("force", p.force[k].length())
+        } else if (p.velocity[k] * dt).length_squared() > limit * limit {
+            ("displacement", (p.velocity[k] * dt).length())
+        } else {
+            continue;
+        };
+        return Err(Error::Unstable {
+            step: system.step(),
+            particle: p.id[k],
+            quantity,
+            value,
+            hint: format!(
+                "dt = {dt} is too large for this scene or the input drives it too hard; \
+                 try a smaller dt or a weaker forcing (displacement limit {limit} r_c per \
+                 step); {hint}"
+            ),
+        });
+    }
+    Ok(())
 }

@@ -9,14 +9,101 @@
 //!
 //! `lambda = 1/2` is plain velocity-Verlet (the predicted velocity is then the half-step
 //! velocity and needs no storage); Groot & Warren recommend `lambda = 0.65`. The force is
-//! evaluated once per step. The step is split into `kick_drift` (before the forces) and
-//! `kick` (after), with the boundary and force stages between them.
+//! evaluated once per step. The step is split into the [`Integrator`]'s first half (before the
+//! boundaries and forces) and second half (after them). The membranes' r-RESPA sub-steps use
+//! the same velocity-Verlet update on their beads.
 
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result, require_positive};
 use crate::math::{Real, Vector};
 use crate::particles::SpeciesId;
+use crate::system::System;
+
+/// The integrator of the step: moves every particle from `t` to `t + dt` in two halves around
+/// the boundaries and the forces.
+///
+/// Contract: [`first_half`](Integrator::first_half) runs at the start of a step with the forces
+/// `f(t)` of the previous one; it updates positions (all but the particles a fast force owns,
+/// see [`System::is_membrane`]-species beads), velocities and, if the scheme needs it, the
+/// predicted velocities that the step's forces will see ([`System::force_velocities`]).
+/// [`second_half`](Integrator::second_half) runs after the forces `f(t + dt)` are known. Both
+/// treat every particle on its own (no order dependence) and leave frozen species' velocities
+/// unchanged. With `check = Some(max_step)` the second half also runs the stability guard's
+/// particle test and returns `false` if a position, velocity or force is not finite or a
+/// particle would move more than `max_step` (`r_c`) in one step.
+pub trait Integrator: Send + Sync + std::fmt::Debug {
+    /// A short, stable name.
+    fn name(&self) -> &'static str;
+    /// The first half of the step.
+    fn first_half(&self, system: &mut System);
+    /// The second half of the step; returns the particle test's verdict (`true` without one).
+    fn second_half(&self, system: &mut System, check: Option<Real>) -> bool;
+}
+
+/// Groot & Warren's modified velocity-Verlet scheme with the parameters of
+/// [`System::integrator`] (see the module docs).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct GrootWarren;
+
+impl Integrator for GrootWarren {
+    fn name(&self) -> &'static str {
+        "groot-warren"
+    }
+
+    fn first_half(&self, system: &mut System) {
+        let p = &mut system.particles;
+        kick_drift(
+            &system.integrator,
+            Motion {
+                inv_mass: &system.inv_mass,
+                drift: &system.drift,
+            },
+            &p.species,
+            &mut p.position,
+            &mut p.velocity,
+            &p.force,
+            &mut p.predicted_velocity,
+        );
+    }
+
+    fn second_half(&self, system: &mut System, check: Option<Real>) -> bool {
+        let p = &mut system.particles;
+        kick(
+            &system.integrator,
+            &system.inv_mass,
+            &p.species,
+            &mut p.velocity,
+            &p.force,
+            check.map(|m| (&p.position[..], m)),
+        )
+    }
+}
+
+/// One velocity-Verlet sub-step's opening half of particles of one inverse mass under a fast
+/// force: `v += f half; r += v h`, with `half = h / 2 * (1 / m)` (the same update as the outer
+/// step's [`Integrator::first_half`], on a shorter clock).
+#[inline]
+pub(crate) fn substep_kick_drift(
+    position: &mut [Vector],
+    velocity: &mut [Vector],
+    force: &[Vector],
+    half: Real,
+    h: Real,
+) {
+    for ((v, p), f) in velocity.iter_mut().zip(position.iter_mut()).zip(force) {
+        *v += *f * half;
+        *p += *v * h;
+    }
+}
+
+/// The closing half of a sub-step: `v += f half`.
+#[inline]
+pub(crate) fn substep_kick(velocity: &mut [Vector], force: &[Vector], half: Real) {
+    for (v, f) in velocity.iter_mut().zip(force) {
+        *v += *f * half;
+    }
+}
 
 /// Time step and predictor parameter of the modified velocity-Verlet scheme.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

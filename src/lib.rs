@@ -33,6 +33,7 @@ pub mod domain;
 pub mod dpd;
 pub mod effects;
 pub mod error;
+pub mod forces;
 pub mod forcing;
 pub mod guard;
 pub mod integrator;
@@ -47,6 +48,7 @@ pub mod scene;
 pub mod scenes;
 pub mod simulation;
 pub mod species;
+pub mod system;
 pub mod units;
 
 pub use error::{Error, Result};

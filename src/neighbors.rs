@@ -262,12 +262,6 @@ impl CellList {
         self.sort_impl(particles, None);
     }
 
-    /// [`sort`](Self::sort) after wrapping every position into `domain` (the periodic wrap in
-    /// the same pass as the cell indices: one pass over the positions instead of two).
-    pub(crate) fn sort_wrapped(&mut self, particles: &mut Particles, domain: &Domain) {
-        self.sort_impl(particles, Some(domain));
-    }
-
     fn sort_impl(&mut self, particles: &mut Particles, wrap: Option<&Domain>) {
         let n = particles.len();
         let cells = self.grid.cell_count();

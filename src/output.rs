@@ -24,6 +24,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::math::Vector;
+use crate::observe::Observer;
 use crate::simulation::Simulation;
 
 /// An output format.
@@ -56,14 +57,6 @@ pub struct OutputSpec {
 
 fn all_formats() -> Vec<Format> {
     vec![Format::Xyz, Format::Vtk, Format::Csv]
-}
-
-/// Something called every [`every`](Observer::every) steps by [`Simulation::run_with`].
-pub trait Observer {
-    /// The interval in steps (at least 1).
-    fn every(&self) -> u64;
-    /// Looks at the state after a step whose count is a multiple of `every()`.
-    fn observe(&mut self, sim: &Simulation) -> Result<()>;
 }
 
 impl Simulation {
@@ -174,11 +167,17 @@ impl Writer {
 }
 
 impl Observer for Writer {
+    fn name(&self) -> &str {
+        "writer"
+    }
     fn every(&self) -> u64 {
         self.every
     }
     fn observe(&mut self, sim: &Simulation) -> Result<()> {
         self.write_frame(sim)
+    }
+    fn finish(&mut self, _sim: &Simulation) -> Result<()> {
+        self.flush()
     }
 }
 

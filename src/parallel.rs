@@ -234,6 +234,18 @@ pub(crate) fn gather_into<T: Copy + Send + Sync>(dst: &mut Vec<T>, src: &[T], or
     dst.extend(order.iter().map(|&k| src[k as usize]));
 }
 
+/// Applies `f` to every element (in parallel when large).
+pub(crate) fn for_each_mut<T: Send>(data: &mut [T], f: impl Fn(&mut T) + Sync + Send) {
+    #[cfg(feature = "parallel")]
+    if split(data.len()) {
+        use rayon::prelude::*;
+        data.par_chunks_mut(CHUNK)
+            .for_each(|chunk| chunk.iter_mut().for_each(&f));
+        return;
+    }
+    data.iter_mut().for_each(f);
+}
+
 /// `true` if `pred` holds for every element (in parallel when large).
 pub(crate) fn all<T: Sync>(data: &[T], pred: impl Fn(usize, &T) -> bool + Sync + Send) -> bool {
     #[cfg(feature = "parallel")]

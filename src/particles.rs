@@ -45,7 +45,8 @@ pub struct Particles {
     /// empty when the integrator does not need it (lambda = 1/2).
     pub(crate) predicted_velocity: Vec<Vector>,
     /// Positions at the start of the step, for the membrane barrier's sweep; empty in scenes
-    /// without cells.
+    /// without cells. Scratch of the step, not state: checkpoints leave it out.
+    #[serde(skip)]
     pub(crate) previous_position: Vec<Vector>,
 }
 

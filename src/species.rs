@@ -248,11 +248,6 @@ impl PairTable {
     pub fn iter(&self) -> impl Iterator<Item = &PairCoefficients> {
         self.coeffs.iter()
     }
-
-    /// `true` if the table is a dense `n x n` table (checkpoint validation).
-    pub(crate) fn is_dense(&self, n: usize) -> bool {
-        self.n == n && self.coeffs.len() == n * n
-    }
 }
 
 #[cfg(test)]

@@ -398,10 +398,7 @@ fn walls_need_a_channel_and_a_frozen_species() {
         .species(t)
         .interactions(interactions(fluid, wall))
         .fill(fluid, DENSITY);
-    assert_eq!(
-        invalid_name(b.clone().walls(Walls::new(wall)).build()),
-        "walls"
-    );
+    assert_eq!(invalid_name(b.walls(Walls::new(wall)).build()), "walls");
     let (b, fluid) = channel(L, H, Walls::new);
     let _ = fluid;
     let b = b.walls(Walls::new(SpeciesId(0)));

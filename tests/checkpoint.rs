@@ -105,8 +105,9 @@ fn channel_with_cell_resumes_bit_for_bit() {
         ..Default::default()
     };
     let shape = scene.cell_shape().unwrap();
+    let (b, _) = scene.builder(shape.clone()).unwrap();
+    resume_matches(b.build().unwrap(), 10, 15, "channel.ckpt");
     let (b, _) = scene.builder(shape).unwrap();
-    resume_matches(b.clone().build().unwrap(), 10, 15, "channel.ckpt");
     // With the Groot-Warren predictor the predicted velocities are state too.
     resume_matches(
         b.lambda(0.65).build().unwrap(),
@@ -119,7 +120,10 @@ fn channel_with_cell_resumes_bit_for_bit() {
 #[test]
 fn observers_do_not_change_the_trajectory() {
     struct Count(u64, Vec<u64>);
-    impl dpd_rbc::output::Observer for Count {
+    impl dpd_rbc::observe::Observer for Count {
+        fn name(&self) -> &str {
+            "count"
+        }
         fn every(&self) -> u64 {
             self.0
         }
@@ -195,7 +199,7 @@ fn bad_checkpoints_are_typed_errors() {
         assert!(e.to_string().contains(&format!("{name}.ckpt")), "{e}");
     }
 
-    let old = String::from_utf8_lossy(&good).replacen("CHECKPOINT v1 ", "CHECKPOINT v0 ", 1);
+    let old = String::from_utf8_lossy(&good).replacen("CHECKPOINT v2 ", "CHECKPOINT v0 ", 1);
     let p = tmp("old.ckpt");
     std::fs::write(&p, old).unwrap();
     let e = Simulation::load(&p).unwrap_err();
@@ -204,7 +208,7 @@ fn bad_checkpoints_are_typed_errors() {
             e,
             Error::CheckpointVersion {
                 found: 0,
-                supported: 1,
+                supported: 2,
                 ..
             }
         ),
@@ -215,14 +219,17 @@ fn bad_checkpoints_are_typed_errors() {
     let text = String::from_utf8(good).unwrap();
     let (_, payload) = text.split_once('\n').unwrap();
     let mut v: serde_json::Value = serde_json::from_str(payload).unwrap();
-    v["particles"]["velocity"].as_array_mut().unwrap().pop();
+    v["state"]["particles"]["velocity"]
+        .as_array_mut()
+        .unwrap()
+        .pop();
     let bytes = {
         let payload = serde_json::to_vec(&v).unwrap();
         let mut h: u64 = 0xcbf2_9ce4_8422_2325;
         for &b in &payload {
             h = (h ^ b as u64).wrapping_mul(0x100_0000_01b3);
         }
-        let mut out = format!("DPD-RBC CHECKPOINT v1 {} {h:016x}\n", payload.len()).into_bytes();
+        let mut out = format!("DPD-RBC CHECKPOINT v2 {} {h:016x}\n", payload.len()).into_bytes();
         out.extend(payload);
         out
     };

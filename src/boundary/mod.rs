@@ -1,5 +1,12 @@
-//! Walls of frozen particles bounding a channel periodic in x, and the bounce-back that keeps
-//! the fluid inside.
+//! Boundaries: the [`Boundary`] trait every boundary of a step implements, the periodic wrap,
+//! and walls of frozen particles bounding a channel periodic in x with the bounce-back that
+//! keeps the fluid inside.
+//!
+//! A simulation holds a list of boundaries, run in order after the integrator's drift (and the
+//! fast forces' sub-steps) and before the cell sort: the membrane barrier
+//! ([`MembraneBarrier`]), the walls' bounce-back ([`WallBounceBack`]), then the periodic wrap
+//! ([`PeriodicWrap`]). A boundary corrects positions and velocities so that every particle
+//! ends the step where it may be.
 //!
 //! A [`Walls`] scene is a [`Domain::channel`](crate::domain::Domain::channel) of height `Ly`
 //! with a lower wall filling `y in [0, t)` and an upper wall filling `y in [Ly - t, Ly)`, both
@@ -22,16 +29,86 @@
 //!
 //! applied to the velocity and to the integrator's predicted velocity `v~`.
 
+mod barrier;
+mod bounce_back;
+mod periodic;
 mod wall_force;
 
-pub use wall_force::AdaptiveWallForce;
-pub(crate) use wall_force::WallForceState;
+pub use barrier::MembraneBarrier;
+pub use bounce_back::WallBounceBack;
+pub use periodic::PeriodicWrap;
+pub use wall_force::{AdaptiveWallForce, NearWallForce};
+
+use std::any::Any;
+use std::fmt::Debug;
 
 use serde::{Deserialize, Serialize};
 
+use crate::effects::{Effect, Stage, WorkCounters};
 use crate::error::{Error, Result, require_positive};
 use crate::math::{Real, Vector};
 use crate::particles::SpeciesId;
+use crate::system::System;
+
+/// A boundary of the step.
+///
+/// Contract: [`apply`](Boundary::apply) runs once per step after the drift, in list order; it
+/// may change positions, velocities and the integrator's predicted velocities
+/// ([`System::particles_mut`]), and must change a predicted velocity by the same rule as its
+/// velocity. It must not depend on the storage order beyond what it documents, nor on the
+/// thread count. A boundary that needs the positions at the start of the step says so with
+/// [`needs_previous_positions`](Boundary::needs_previous_positions). The last boundary that
+/// runs must leave every position inside the box along periodic axes ([`PeriodicWrap`] does).
+pub trait Boundary: Any + Send + Sync + Debug {
+    /// A short, stable name, used in errors and checkpoints.
+    fn name(&self) -> &'static str;
+
+    /// The effects this boundary brings into the scene (default: a custom effect, its name).
+    fn effects(&self) -> Vec<Effect> {
+        vec![Effect::Custom(self.name())]
+    }
+
+    /// The stage its time is booked to (default: a custom stage, its name).
+    fn stage(&self) -> Stage {
+        Stage::Custom(self.name())
+    }
+
+    /// `true` if it reads [`ParticlesMut::previous_position`](crate::system::ParticlesMut)
+    /// (default `false`; the engine then skips saving them).
+    fn needs_previous_positions(&self) -> bool {
+        false
+    }
+
+    /// `true` if it addresses particles by id ([`System::index_of`] must be current).
+    fn needs_particle_index(&self) -> bool {
+        false
+    }
+
+    /// Applies the boundary to the drifted particles.
+    fn apply(&mut self, system: &mut System) -> Result<()>;
+
+    /// This boundary's stability checks on a guarded step (default none).
+    fn check(&self, system: &System, hint: &str) -> Result<()> {
+        let _ = (system, hint);
+        Ok(())
+    }
+
+    /// Adds the work done since the build to `counters` (default none).
+    fn count_work(&self, counters: &mut WorkCounters) {
+        let _ = counters;
+    }
+
+    /// The boundary's own state for a checkpoint (default: none).
+    fn save_state(&self) -> Option<serde_json::Value> {
+        None
+    }
+
+    /// Restores what [`save_state`](Boundary::save_state) saved.
+    fn load_state(&mut self, state: serde_json::Value) -> Result<()> {
+        let _ = state;
+        Ok(())
+    }
+}
 
 /// How a fluid particle that crossed a wall interface has its velocity reflected.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -179,7 +256,7 @@ pub struct WallGeometry {
 }
 
 /// What one bounce-back pass did.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub(crate) struct BounceCount {
     /// Particles reflected at an interface.
     pub reflected: u64,

@@ -23,8 +23,11 @@
 use serde::{Deserialize, Serialize};
 
 use super::WallGeometry;
+use crate::effects::{Effect, Stage, WorkCounters};
 use crate::error::{Error, Result};
+use crate::forces::Force;
 use crate::math::{Real, Vector};
+use crate::system::System;
 
 /// Settings of the adaptive near-wall force (see the module docs). In a scene file every field
 /// may be left out for its default.
@@ -90,9 +93,18 @@ impl AdaptiveWallForce {
     }
 }
 
-/// The learnt potential and the density counts of the current window.
+/// The adaptive near-wall force of a walled channel as a [`Force`] of the step (see the module
+/// docs): the learnt potentials and the density counts of the current window.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NearWallForce {
+    geometry: WallGeometry,
+    learnt: Learnt,
+    applications: u64,
+}
+
+/// What the force has learnt (checkpointed).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub(crate) struct WallForceState {
+struct Learnt {
     settings: AdaptiveWallForce,
     /// `U` at the bin centres (`kT`), lower and upper wall.
     potential: [Vec<Real>; 2],
@@ -102,8 +114,86 @@ pub(crate) struct WallForceState {
     steps: u64,
 }
 
-impl WallForceState {
-    pub(crate) fn new(settings: AdaptiveWallForce) -> Self {
+impl NearWallForce {
+    /// The force with `settings` next to the interfaces of `geometry`, starting from `U = 0`.
+    pub fn new(settings: AdaptiveWallForce, geometry: WallGeometry) -> Self {
+        Self {
+            geometry,
+            learnt: Learnt::new(settings),
+            applications: 0,
+        }
+    }
+
+    /// `(h, U(h))` at the bin centres (`r_c`, `kT`) of the lower (`0`) or upper (`1`) wall.
+    pub fn potential(&self, side: usize) -> Vec<(Real, Real)> {
+        self.learnt.potential(side)
+    }
+
+    /// `true` while the potential still adapts.
+    pub fn adapting(&self) -> bool {
+        self.learnt.adapting()
+    }
+}
+
+impl Force for NearWallForce {
+    fn name(&self) -> &'static str {
+        "near-wall-force"
+    }
+
+    fn effects(&self) -> Vec<Effect> {
+        vec![Effect::WallForce]
+    }
+
+    fn stage(&self) -> Stage {
+        Stage::WallForce
+    }
+
+    fn prepare(&mut self, system: &System) -> Result<()> {
+        let (inv_mass, species) = (&system.inv_mass, &system.particles.species);
+        let mobile = |k: usize| inv_mass[species[k].index()] != 0.0;
+        self.learnt.sample(
+            &self.geometry,
+            system.kt,
+            mobile,
+            &system.particles.position,
+        );
+        Ok(())
+    }
+
+    fn add_forces(&mut self, system: &System, force: &mut [Vector]) -> Result<()> {
+        let (inv_mass, species) = (&system.inv_mass, &system.particles.species);
+        let mobile = |k: usize| inv_mass[species[k].index()] != 0.0;
+        self.applications +=
+            self.learnt
+                .apply(&self.geometry, mobile, &system.particles.position, force);
+        Ok(())
+    }
+
+    fn count_work(&self, counters: &mut WorkCounters) {
+        counters.wall_force_applications += self.applications;
+    }
+
+    fn save_state(&self) -> Option<serde_json::Value> {
+        serde_json::to_value((&self.learnt, self.applications)).ok()
+    }
+
+    fn load_state(&mut self, state: serde_json::Value) -> Result<()> {
+        let (learnt, applications): (Learnt, u64) =
+            serde_json::from_value(state).map_err(|e| Error::part_state(self.name(), e))?;
+        if learnt.settings != self.learnt.settings {
+            return Err(Error::part_state(
+                self.name(),
+                "its settings differ from the scene's",
+            ));
+        }
+        self.learnt = learnt;
+        self.applications = applications;
+        Ok(())
+    }
+}
+
+impl Learnt {
+    fn new(settings: AdaptiveWallForce) -> Self {
         Self {
             settings,
             potential: [vec![0.0; settings.bins], vec![0.0; settings.bins]],
@@ -119,7 +209,7 @@ impl WallForceState {
     }
 
     /// `(h, U(h))` at the bin centres (`r_c`, `kT`) of the lower (`0`) or upper (`1`) wall.
-    pub(crate) fn potential(&self, side: usize) -> Vec<(Real, Real)> {
+    fn potential(&self, side: usize) -> Vec<(Real, Real)> {
         let w = self.width();
         self.potential[side]
             .iter()
@@ -129,12 +219,12 @@ impl WallForceState {
     }
 
     /// `true` while the potential still adapts.
-    pub(crate) fn adapting(&self) -> bool {
+    fn adapting(&self) -> bool {
         self.steps < self.settings.adapt_steps
     }
 
     /// The force along +h (away from wall `side`) at distance `h` (`kT / r_c`).
-    pub(crate) fn force_at(&self, side: usize, h: Real) -> Real {
+    fn force_at(&self, side: usize, h: Real) -> Real {
         let w = self.width();
         let u = &self.potential[side];
         let n = u.len();
@@ -148,7 +238,7 @@ impl WallForceState {
     }
 
     /// Adds the force to every mobile particle within `range` of an interface.
-    pub(crate) fn apply(
+    fn apply(
         &self,
         g: &WallGeometry,
         mobile: impl Fn(usize) -> bool,
@@ -174,7 +264,7 @@ impl WallForceState {
 
     /// Counts the mobile particles by distance from the nearer wall; every `interval` steps
     /// updates the potential. Does nothing once adaptation is over.
-    pub(crate) fn sample(
+    fn sample(
         &mut self,
         g: &WallGeometry,
         kt: Real,
@@ -227,7 +317,7 @@ mod tests {
 
     #[test]
     fn force_is_minus_the_slope_of_the_piecewise_linear_potential() {
-        let mut s = WallForceState::new(AdaptiveWallForce {
+        let mut s = Learnt::new(AdaptiveWallForce {
             range: 1.0,
             bins: 4,
             ..AdaptiveWallForce::default()

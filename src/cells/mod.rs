@@ -192,6 +192,17 @@ impl CellConfig {
     }
 }
 
+/// The state of a cell that a checkpoint stores.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub(crate) struct CellState {
+    /// Bead ids in ring order.
+    pub beads: Vec<ParticleId>,
+    /// Sorted ids of its cytosol particles.
+    pub cytosol_ids: Vec<ParticleId>,
+    /// Membrane forces of the last sub-step, ring order (kT / r_c).
+    pub membrane_force: Vec<Vector>,
+}
+
 /// A cell in a running simulation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Cell {
@@ -244,6 +255,49 @@ impl Cell {
         (self.reference_area, self.reference_perimeter)
     }
 
+    /// The cell `config` describes, with the beads `bead_ids` placed at `beads` (ring order,
+    /// the placed shape) and the cytosol `cytosol_ids` (sorted), at step `dt` with bead mass
+    /// `mass`: its model, sub-steps and references, and zero membrane forces.
+    pub(crate) fn from_config(
+        config: &CellConfig,
+        model: &MembraneModel,
+        beads: &[Vector],
+        bead_ids: Vec<ParticleId>,
+        cytosol_ids: Vec<ParticleId>,
+        dt: Real,
+        mass: Real,
+    ) -> Result<Cell> {
+        let substeps = Cell::substeps_for(config, model, dt, mass)?;
+        let n = beads.len();
+        Ok(Cell {
+            beads: bead_ids,
+            reference_area: model
+                .area
+                .as_ref()
+                .map_or(ring::signed_area(beads)?, |a| a.a0()),
+            reference_perimeter: model
+                .spring
+                .as_ref()
+                .map_or(ring::perimeter(beads)?, |s| s.l0() * n as Real),
+            model: model.clone(),
+            substeps,
+            membrane: config.membrane,
+            cytosol_ids,
+            cytosol: config.cytosol,
+            membrane_force: vec![Vector::ZERO; n],
+        })
+    }
+
+    /// What a checkpoint keeps of the cell: its particles and the membrane forces of its last
+    /// sub-step (everything else follows from its configuration).
+    pub(crate) fn state(&self) -> CellState {
+        CellState {
+            beads: self.beads.clone(),
+            cytosol_ids: self.cytosol_ids.clone(),
+            membrane_force: self.membrane_force.clone(),
+        }
+    }
+
     /// The number of sub-steps for `config` at `dt` with bead mass `mass`.
     pub(crate) fn substeps_for(
         config: &CellConfig,
@@ -280,53 +334,7 @@ impl Cell {
     }
 }
 
-/// The particle arrays the membrane inner loop reads and writes (storage order).
-pub(crate) struct SubstepInput<'a> {
-    pub domain: &'a Domain,
-    pub dt: Real,
-    pub lambda: Real,
-    pub inv_mass: Real,
-    pub bead_index: &'a [usize],
-    pub position: &'a mut [Vector],
-    pub velocity: &'a mut [Vector],
-    pub predicted: &'a mut [Vector],
-    /// Slow (DPD + body) forces of the step, for the predicted velocity.
-    pub force: &'a [Vector],
-}
-
 impl Cell {
-    /// The inner r-RESPA loop: `n` velocity-Verlet sub-steps of `dt / n` of the beads under the
-    /// membrane forces alone (the slow half kicks are done by the outer integrator). On a
-    /// membrane error the bead index (ring order) is returned with it.
-    pub(crate) fn substep(
-        &mut self,
-        s: SubstepInput<'_>,
-    ) -> std::result::Result<(), (usize, crate::membrane::MembraneError)> {
-        let mut pos = self.gather_chain(s.domain, s.position, s.bead_index);
-        let mut vel: Vec<Vector> = s.bead_index.iter().map(|&i| s.velocity[i]).collect();
-        let h = s.dt / self.substeps as Real;
-        let half = 0.5 * h * s.inv_mass;
-        for _ in 0..self.substeps {
-            for ((v, p), f) in vel.iter_mut().zip(pos.iter_mut()).zip(&self.membrane_force) {
-                *v += *f * half;
-                *p += *v * h;
-            }
-            self.eval_membrane(&pos).map_err(|e| (bead_of(&e), e))?;
-            for (v, f) in vel.iter_mut().zip(&self.membrane_force) {
-                *v += *f * half;
-            }
-        }
-        let extra = (s.lambda - 0.5) * s.dt * s.inv_mass;
-        for (k, &i) in s.bead_index.iter().enumerate() {
-            s.position[i] = pos[k];
-            s.velocity[i] = vel[k];
-            if !s.predicted.is_empty() {
-                s.predicted[i] = vel[k] + s.force[i] * extra;
-            }
-        }
-        Ok(())
-    }
-
     /// Bead positions in ring order as one continuous chain (unwrapped across periodic sides).
     pub(crate) fn gather_chain(
         &self,
@@ -347,7 +355,7 @@ impl Cell {
     }
 }
 
-fn bead_of(e: &crate::membrane::MembraneError) -> usize {
+pub(crate) fn bead_of(e: &crate::membrane::MembraneError) -> usize {
     use crate::membrane::MembraneError as M;
     match e {
         M::NonFinitePosition { bead, .. } => *bead,

@@ -124,11 +124,6 @@ impl DpdPairForces {
         self.terms
     }
 
-    /// The resolved coefficient table.
-    pub(crate) fn table(&self) -> &PairTable {
-        &self.table
-    }
-
     /// The cutoff radius `r_c`.
     pub fn cutoff(&self) -> Real {
         self.cutoff

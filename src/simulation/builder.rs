@@ -1,0 +1,518 @@
+//! The [`SimulationBuilder`]: by-value setters, then one [`build`](SimulationBuilder::build)
+//! that validates the scene and assembles the parts of its step.
+
+use serde::{Deserialize, Serialize};
+
+use super::Simulation;
+use super::placement::{self, Source};
+use crate::boundary::{
+    Boundary, MembraneBarrier, NearWallForce, PeriodicWrap, WallBounceBack, WallGeometry, Walls,
+};
+use crate::cells::{Cell, CellConfig};
+use crate::domain::Domain;
+use crate::dpd::DpdPairForces;
+use crate::dpd::noise::Seed;
+use crate::effects::Timings;
+use crate::error::{Error, Result, require_non_negative, require_positive};
+use crate::forces::{BodyForcing, DpdForce, Force, MembraneForces};
+use crate::forcing::{BodyForce, InitialFlow};
+use crate::guard::{GoodState, StabilityReport};
+use crate::integrator::{GrootWarren, VelocityVerlet};
+use crate::math::{Real, Vector};
+use crate::neighbors::{CellGrid, CellList};
+use crate::observe::Observer;
+use crate::particles::{ParticleId, Particles, SpeciesId};
+use crate::species::{InteractionMatrix, SpeciesTable};
+use crate::system::System;
+
+/// Everything the builder was told that a file can hold: the scene's configuration, kept by the
+/// simulation for its checkpoints.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub(crate) struct Config {
+    pub domain: Option<Domain>,
+    pub species: SpeciesTable,
+    pub interactions: InteractionMatrix,
+    pub kt: Real,
+    pub cutoff: Real,
+    pub integrator: VelocityVerlet,
+    pub seed: Seed,
+    pub sources: Vec<Source>,
+    pub body_force: Option<BodyForce>,
+    pub initial_flow: Option<InitialFlow>,
+    pub cells: Vec<CellConfig>,
+    pub walls: Option<Walls>,
+    pub max_displacement: Real,
+    pub guard_interval: u64,
+    pub keep_last_good: bool,
+    pub track_virial: bool,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Self {
+            domain: None,
+            species: SpeciesTable::new(),
+            interactions: InteractionMatrix::new(),
+            kt: 1.0,
+            cutoff: 1.0,
+            integrator: VelocityVerlet::default(),
+            seed: Seed(0),
+            sources: Vec::new(),
+            body_force: None,
+            initial_flow: None,
+            cells: Vec::new(),
+            walls: None,
+            max_displacement: 0.25,
+            guard_interval: 1,
+            keep_last_good: false,
+            track_virial: false,
+        }
+    }
+}
+
+/// Builds a [`Simulation`]; by-value setters, validated by [`SimulationBuilder::build`].
+///
+/// The built-in parts of the step follow from the scene (the DPD pair force always; a body
+/// force, walls, cells when given); [`force`](Self::force), [`boundary`](Self::boundary) and
+/// [`observer`](Self::observer) add the user's own after them.
+#[derive(Default)]
+pub struct SimulationBuilder {
+    pub(crate) config: Config,
+    forces: Vec<Box<dyn Force>>,
+    boundaries: Vec<Box<dyn Boundary>>,
+    observers: Vec<Box<dyn Observer>>,
+}
+
+/// Most cells the pair search may use (4 bytes each, and cell indices fit an `i32`).
+pub(crate) const MAX_CELLS: usize = 1 << 28;
+
+impl SimulationBuilder {
+    /// The simulation box (required).
+    pub fn domain(mut self, domain: Domain) -> Self {
+        self.config.domain = Some(domain);
+        self
+    }
+
+    /// The species table (required: at least one species).
+    pub fn species(mut self, species: SpeciesTable) -> Self {
+        self.config.species = species;
+        self
+    }
+
+    /// The DPD interaction matrix; it must cover every species pair.
+    pub fn interactions(mut self, interactions: InteractionMatrix) -> Self {
+        self.config.interactions = interactions;
+        self
+    }
+
+    /// Thermal energy `kT` (default 1). `kT = 0` removes the random force.
+    pub fn kt(mut self, kt: Real) -> Self {
+        self.config.kt = kt;
+        self
+    }
+
+    /// Cutoff radius `r_c` of the pair forces (default 1, the unit of length).
+    pub fn cutoff(mut self, cutoff: Real) -> Self {
+        self.config.cutoff = cutoff;
+        self
+    }
+
+    /// Time step `dt` in `t_DPD` (default 0.01).
+    pub fn dt(mut self, dt: Real) -> Self {
+        self.config.integrator.dt = dt;
+        self
+    }
+
+    /// Groot–Warren predictor `lambda` in `[0, 1]` (default 0.5, plain velocity-Verlet).
+    pub fn lambda(mut self, lambda: Real) -> Self {
+        self.config.integrator.lambda = lambda;
+        self
+    }
+
+    /// Seed of the initial placement, the initial velocities and the pair noise (default 0).
+    pub fn seed(mut self, seed: u64) -> Self {
+        self.config.seed = Seed(seed);
+        self
+    }
+
+    /// Fills the whole box with particles of `species` at number density `density`
+    /// (per `r_c^2`), on a randomly jittered lattice (see `docs/architecture.md`), with
+    /// Maxwell–Boltzmann velocities at `kT` and zero net momentum.
+    pub fn fill(self, species: SpeciesId, density: Real) -> Self {
+        self.fill_region(
+            species,
+            density,
+            Vector::ZERO,
+            Vector::splat(Real::INFINITY),
+        )
+    }
+
+    /// Like [`fill`](Self::fill) but within the rectangle `[min, max)` (clipped to the box).
+    pub fn fill_region(
+        mut self,
+        species: SpeciesId,
+        density: Real,
+        min: Vector,
+        max: Vector,
+    ) -> Self {
+        // An unbounded side ("to the box's edge") is stored as the largest finite value, so
+        // the configuration stays representable in a file; clipping to the box gives the same.
+        let bound = Vector::splat(Real::MAX);
+        self.config.sources.push(Source::Fill {
+            species,
+            density,
+            min: min.max(-bound),
+            max: max.min(bound),
+        });
+        self
+    }
+
+    /// Adds one particle; without a velocity it gets a Maxwell–Boltzmann draw at `kT`.
+    pub fn particle(
+        mut self,
+        species: SpeciesId,
+        position: Vector,
+        velocity: Option<Vector>,
+    ) -> Self {
+        self.config.sources.push(Source::Particle {
+            id: None,
+            species,
+            position,
+            velocity,
+        });
+        self
+    }
+
+    /// Adds one particle with an explicit stable id (ids must be unique; automatic ids are the
+    /// particle's position in the builder's call order). Restoring a saved state, or storing the
+    /// same particles in another order, keeps the trajectory: the noise is keyed by id.
+    pub fn particle_with_id(
+        mut self,
+        id: ParticleId,
+        species: SpeciesId,
+        position: Vector,
+        velocity: Vector,
+    ) -> Self {
+        self.config.sources.push(Source::Particle {
+            id: Some(id),
+            species,
+            position,
+            velocity: Some(velocity),
+        });
+        self
+    }
+
+    /// A mean flow added to the initial velocities of every mobile particle (none by default).
+    pub fn initial_flow(mut self, flow: InitialFlow) -> Self {
+        self.config.initial_flow = Some(flow);
+        self
+    }
+
+    /// A body force on every mobile particle (none by default).
+    pub fn body_force(mut self, force: BodyForce) -> Self {
+        self.config.body_force = Some(force);
+        self
+    }
+
+    /// Adds a red blood cell: its beads are placed, the fluid inside it is removed and, if the
+    /// config asks, the inside is filled with cytosol. Cells are placed after all fills and
+    /// particles, in call order.
+    pub fn cell(mut self, config: CellConfig) -> Self {
+        self.config.cells.push(config);
+        self
+    }
+
+    /// Walls of frozen particles at the bottom and top of a [`Domain::channel`] (none by
+    /// default). Fills of mobile species are then clipped to the fluid region `[t, Ly - t)`, and
+    /// single mobile particles placed inside a wall are rejected with
+    /// [`Error::ParticleOutsideBox`]. The wall particles are added after every other source (their
+    /// ids follow), at the wall density, with the wall's velocity.
+    pub fn walls(mut self, walls: Walls) -> Self {
+        self.config.walls = Some(walls);
+        self
+    }
+
+    /// Largest displacement per step, as a fraction of `r_c`, before the stability guard stops
+    /// the run (default 0.25).
+    pub fn max_displacement(mut self, fraction: Real) -> Self {
+        self.config.max_displacement = fraction;
+        self
+    }
+
+    /// Run the stability guard every `steps` steps (default 1; 0 switches it off).
+    pub fn guard_interval(mut self, steps: u64) -> Self {
+        self.config.guard_interval = steps;
+        self
+    }
+
+    /// Keep a copy of the positions and velocities of the last step that passed the stability
+    /// guard, for [`Simulation::last_good_state`] (default off). The copy costs 36 bytes per
+    /// particle and a copy of the state every guarded step; without it an
+    /// [`Error::Unstable`] still names the step, particle and quantity.
+    pub fn keep_last_good_state(mut self, keep: bool) -> Self {
+        self.config.keep_last_good = keep;
+        self
+    }
+
+    /// Sum the pair virials in every force evaluation (default off), for
+    /// [`Simulation::pair_sums`] and a [`Simulation::pressure`] that costs nothing extra.
+    /// Without it the pair loop skips them (about a tenth of its time) and `pressure()`
+    /// computes the conservative virial of the current positions when asked: the same value,
+    /// at the cost of a pair pass. Sampling the pressure every step, turn this on.
+    pub fn track_virial(mut self, track: bool) -> Self {
+        self.config.track_virial = track;
+        self
+    }
+
+    /// Adds a force to the step, after the built-in ones (see [`crate::forces::Force`]).
+    pub fn force(mut self, force: impl Force) -> Self {
+        self.forces.push(Box::new(force));
+        self
+    }
+
+    /// Adds a boundary to the step, after the built-in membrane barrier and wall bounce-back and
+    /// before the periodic wrap (see [`crate::boundary::Boundary`]).
+    pub fn boundary(mut self, boundary: impl Boundary) -> Self {
+        self.boundaries.push(Box::new(boundary));
+        self
+    }
+
+    /// Adds an observer that the step loop calls after every step whose count is a multiple of
+    /// its interval; read it back with [`Simulation::observer`].
+    pub fn observer(mut self, observer: impl Observer) -> Self {
+        self.observers.push(Box::new(observer));
+        self
+    }
+
+    /// Validates the scene and builds the simulation, with the forces of step 0 evaluated.
+    pub fn build(self) -> Result<Simulation> {
+        let scene = Validated::new(&self.config)?;
+        let (particles, cells) =
+            placement::place(&self.config, &scene.domain, scene.walls.as_ref())?;
+        let mut sim = self.assemble(scene, particles, cells)?;
+        sim.system.rebuild_index();
+        sim.report = sim.compute_report(sim.system.integrator.dt)?;
+        sim.report.check()?;
+        sim.recompute_forces_checked()?;
+        sim.init_membrane_forces()?;
+        if let Some(good) = sim.good.as_mut() {
+            let p = &sim.system.particles;
+            good.record(0, &p.id, &p.position, &p.velocity);
+        }
+        Ok(sim)
+    }
+
+    /// The simulation of this scene with the given particles and cells instead of placing them
+    /// (a checkpoint's): the parts, the id index, the cell list and the time-step report are
+    /// rebuilt, the forces are not re-evaluated (they are part of the state).
+    pub(crate) fn restore(
+        self,
+        particles: Particles,
+        cells: impl FnOnce(&Config) -> Result<Vec<Cell>>,
+    ) -> Result<Simulation> {
+        let scene = Validated::new(&self.config)?;
+        let cells = cells(&self.config)?;
+        let mut sim = self.assemble(scene, particles, cells)?;
+        sim.system.rebuild_index();
+        sim.report = sim.compute_report(sim.system.integrator.dt)?;
+        sim.system.cell_list.sort(&mut sim.system.particles);
+        sim.system.rebuild_index();
+        Ok(sim)
+    }
+
+    /// The parts of the scene's step around `particles` and `cells`.
+    fn assemble(
+        self,
+        scene: Validated,
+        mut particles: Particles,
+        cells: Vec<Cell>,
+    ) -> Result<Simulation> {
+        let SimulationBuilder {
+            config,
+            forces: user_forces,
+            boundaries: user_boundaries,
+            observers,
+        } = self;
+        let Validated {
+            domain,
+            walls: wall_geometry,
+            dpd,
+            grid,
+        } = scene;
+        let inv_mass = config
+            .species
+            .iter()
+            .map(|(_, s)| if s.mobile { 1.0 / s.mass } else { 0.0 })
+            .collect();
+        let mut is_membrane = vec![false; config.species.len()];
+        for c in &cells {
+            if let Some(m) = is_membrane.get_mut(c.membrane.index()) {
+                *m = true;
+            }
+        }
+        let drift = is_membrane.iter().map(|m| !m).collect();
+
+        let mut forces: Vec<Box<dyn Force>> =
+            vec![Box::new(DpdForce::new(dpd, config.track_virial))];
+        if let Some(f) = config.body_force {
+            forces.push(Box::new(BodyForcing::new(f)));
+        }
+        if let (Some(g), Some(settings)) =
+            (wall_geometry, config.walls.and_then(|w| w.adaptive_force))
+        {
+            forces.push(Box::new(NearWallForce::new(settings, g)));
+        }
+        if !cells.is_empty() {
+            forces.push(Box::new(MembraneForces));
+        }
+        forces.extend(user_forces);
+        let mut boundaries: Vec<Box<dyn Boundary>> = Vec::new();
+        if !cells.is_empty() {
+            boundaries.push(Box::new(MembraneBarrier::default()));
+        }
+        if let Some(g) = wall_geometry {
+            boundaries.push(Box::new(WallBounceBack::new(g)));
+        }
+        boundaries.extend(user_boundaries);
+        if domain.periodic_axes().iter().any(|&p| p) {
+            boundaries.push(Box::new(PeriodicWrap));
+        }
+        let needs_previous = boundaries.iter().any(|b| b.needs_previous_positions());
+        if needs_previous {
+            particles.previous_position = particles.position.clone();
+        }
+        let track_index = !cells.is_empty()
+            || forces.iter().any(|f| f.needs_particle_index())
+            || boundaries.iter().any(|b| b.needs_particle_index());
+
+        let system = System {
+            domain,
+            species: config.species.clone(),
+            inv_mass,
+            kt: config.kt,
+            integrator: config.integrator,
+            seed: config.seed,
+            step: 0,
+            particles,
+            cells,
+            index_of: Vec::new(),
+            cell_list: CellList::new(grid),
+            is_membrane,
+            drift,
+            track_index,
+        };
+        Ok(Simulation {
+            system,
+            integrator: Box::new(GrootWarren),
+            forces,
+            boundaries,
+            observers,
+            max_displacement: config.max_displacement * config.cutoff,
+            guard_interval: config.guard_interval,
+            good: config.keep_last_good.then(GoodState::default),
+            report: StabilityReport {
+                dt: 0.0,
+                density: 0.0,
+                limits: Vec::new(),
+            },
+            timings: Timings::default(),
+            steps_taken: 0,
+            needs_previous,
+            config,
+        })
+    }
+}
+
+/// A scene's configuration checked against itself: the box, the wall interfaces, the resolved
+/// pair coefficients and the cell grid of the pair search.
+struct Validated {
+    domain: Domain,
+    walls: Option<WallGeometry>,
+    dpd: DpdPairForces,
+    grid: CellGrid,
+}
+
+impl Validated {
+    fn new(config: &Config) -> Result<Self> {
+        let domain = config
+            .domain
+            .ok_or_else(|| Error::invalid("domain", "none", "a simulation box is required"))?;
+        require_non_negative("kT", config.kt)?;
+        require_positive("cutoff", config.cutoff)?;
+        config.integrator.validate()?;
+        config.species.validate()?;
+        domain.check_against_cutoff(config.cutoff)?;
+        require_positive("max_displacement", config.max_displacement)?;
+        if let Some(f) = &config.body_force {
+            f.validate()?;
+        }
+        let walls = wall_geometry(config, &domain)?;
+        let table = config.interactions.resolve(&config.species, config.kt)?;
+        let dpd = DpdPairForces::new(table, config.cutoff, config.kt);
+        let grid = CellGrid::new(&domain, config.cutoff);
+        if grid.cell_count() > MAX_CELLS {
+            return Err(Error::invalid(
+                "domain",
+                format!("{} x {}", domain.size().x, domain.size().y),
+                format!(
+                    "needs {} cells of side r_c = {} for the pair search; at most {MAX_CELLS}",
+                    grid.cell_count(),
+                    config.cutoff
+                ),
+            ));
+        }
+        Ok(Self {
+            domain,
+            walls,
+            dpd,
+            grid,
+        })
+    }
+}
+
+/// The interfaces of the scene's walls, after checking them against the box and the species.
+fn wall_geometry(config: &Config, domain: &Domain) -> Result<Option<WallGeometry>> {
+    let Some(w) = &config.walls else {
+        return Ok(None);
+    };
+    if domain.periodic_axes() != [true, false] {
+        return Err(Error::invalid(
+            "walls",
+            format!("periodic axes {:?}", domain.periodic_axes()),
+            "walls need a channel periodic in x only (Domain::channel)",
+        ));
+    }
+    w.validate(domain.size().y, config.cutoff)?;
+    if config.species.get(w.species)?.mobile {
+        return Err(Error::invalid(
+            "wall species",
+            &config.species.get(w.species)?.name,
+            "must be frozen (Species::frozen)",
+        ));
+    }
+    Ok(Some(w.geometry(domain.size().y)))
+}
+
+impl std::fmt::Debug for SimulationBuilder {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SimulationBuilder")
+            .field("config", &self.config)
+            .field("forces", &self.forces)
+            .field("boundaries", &self.boundaries)
+            .field(
+                "observers",
+                &self.observers.iter().map(|o| o.name()).collect::<Vec<_>>(),
+            )
+            .finish()
+    }
+}
+
+impl SimulationBuilder {
+    /// A builder holding `config` and no user parts.
+    pub(crate) fn from_config(config: Config) -> Self {
+        Self {
+            config,
+            ..Self::default()
+        }
+    }
+}

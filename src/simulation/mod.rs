@@ -1,0 +1,296 @@
+//! The [`Simulation`] and its [`SimulationBuilder`].
+//!
+//! A scene is what the builder was told; [`SimulationBuilder::build`] validates it and returns
+//! a `Simulation` holding exactly those parts. Downstream code then drives it with
+//! [`Simulation::step`] or [`Simulation::run`] and reads particles and observables between
+//! steps.
+//!
+//! One step runs the simulation's parts in a fixed order (see `docs/architecture.md`):
+//!
+//! 1. **Integrator, first half**: `v += dt/2 f/m`, `r += dt v`, predicted `v~` (Groot–Warren).
+//! 2. **Fast forces**: each force's [`advance`](crate::forces::Force::advance) (the membranes'
+//!    r-RESPA sub-steps).
+//! 3. **Boundaries**, in list order: membrane barrier, wall bounce-back, the user's, periodic
+//!    wrap.
+//! 4. **Cell list**: sort particles by `(cell, id)`.
+//! 5. **Forces** at `t + dt`, in list order (DPD pairs with `v~` and the noise of step `n + 1`,
+//!    body force, near-wall force, the user's).
+//! 6. **Integrator, second half**: `v += dt/2 f/m`.
+//! 7. **Stability guard**: the integrator's particle test and every part's checks stop the run
+//!    with [`Error::Unstable`]; see [`crate::guard`].
+//! 8. **Observers** held by the simulation.
+//!
+//! At build time the time step is checked against the stiffest effects of the scene
+//! ([`Simulation::stability_report`]); a `dt` beyond any stable range is refused.
+
+mod access;
+mod builder;
+mod placement;
+mod thermo;
+mod walls;
+
+pub(crate) use builder::Config;
+pub use builder::SimulationBuilder;
+
+use std::time::Instant;
+
+use crate::boundary::Boundary;
+use crate::effects::{Effect, Stage, Timings};
+use crate::error::{Error, Result};
+use crate::forces::Force;
+use crate::guard::{GoodState, StabilityReport};
+use crate::integrator::Integrator;
+use crate::math::{Real, Vector};
+use crate::observe::Observer;
+use crate::system::System;
+
+/// A running simulation: the [`System`] and the parts that advance it.
+pub struct Simulation {
+    pub(crate) system: System,
+    pub(crate) integrator: Box<dyn Integrator>,
+    pub(crate) forces: Vec<Box<dyn Force>>,
+    pub(crate) boundaries: Vec<Box<dyn Boundary>>,
+    pub(crate) observers: Vec<Box<dyn Observer>>,
+    /// Largest displacement per step before the guard stops the run (`r_c`).
+    pub(crate) max_displacement: Real,
+    pub(crate) guard_interval: u64,
+    pub(crate) good: Option<GoodState>,
+    pub(crate) report: StabilityReport,
+    pub(crate) timings: Timings,
+    /// Steps taken since the build (or the load).
+    pub(crate) steps_taken: u64,
+    /// Whether a boundary reads the positions at the start of the step.
+    pub(crate) needs_previous: bool,
+    /// What the builder was told (for checkpoints).
+    pub(crate) config: Config,
+}
+
+impl std::fmt::Debug for Simulation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Simulation")
+            .field("step", &self.system.step)
+            .field("particles", &self.system.particles.len())
+            .field("cells", &self.system.cells.len())
+            .field("forces", &self.force_names())
+            .field("boundaries", &self.boundary_names())
+            .field(
+                "observers",
+                &self.observers.iter().map(|o| o.name()).collect::<Vec<_>>(),
+            )
+            .finish()
+    }
+}
+
+impl Simulation {
+    /// A new builder.
+    pub fn builder() -> SimulationBuilder {
+        SimulationBuilder::default()
+    }
+
+    /// Advances one time step (see the module docs for the stage order).
+    pub fn step(&mut self) -> Result<()> {
+        self.in_pool(Self::advance)
+    }
+
+    /// Advances `steps` time steps, stopping at the first error.
+    pub fn run(&mut self, steps: u64) -> Result<()> {
+        self.in_pool(|sim| {
+            for _ in 0..steps {
+                sim.advance()?;
+            }
+            Ok(())
+        })
+    }
+
+    /// Runs `f` on a worker thread of the pool when there is more than one thread: the step's
+    /// parallel stages then start from inside the pool instead of each handing work over from
+    /// the caller's thread and waking it afterwards (two thread wake-ups per stage).
+    fn in_pool<R: Send>(&mut self, f: impl FnOnce(&mut Self) -> R + Send) -> R {
+        #[cfg(feature = "parallel")]
+        if crate::parallel::thread_count() > 1 && rayon::current_thread_index().is_none() {
+            return rayon::scope(|_| f(self));
+        }
+        f(self)
+    }
+
+    /// One time step, on whatever thread calls it.
+    fn advance(&mut self) -> Result<()> {
+        let t0 = Instant::now();
+        if self.needs_previous {
+            let p = &mut self.system.particles;
+            p.previous_position.copy_from_slice(&p.position);
+        }
+        self.integrator.first_half(&mut self.system);
+        self.timings.add(Stage::Integrate, t0.elapsed());
+        for f in &mut self.forces {
+            let t = Instant::now();
+            let r = f.advance(&mut self.system);
+            self.timings.add(f.stage(), t.elapsed());
+            r.map_err(|e| with_hint(e, &self.report))?;
+        }
+        for b in &mut self.boundaries {
+            let t = Instant::now();
+            let r = b.apply(&mut self.system);
+            self.timings.add(b.stage(), t.elapsed());
+            r.map_err(|e| with_hint(e, &self.report))?;
+        }
+        self.system.step += 1;
+        let t = Instant::now();
+        self.system.sort_by_cell();
+        self.timings.add(Stage::CellList, t.elapsed());
+        for f in &mut self.forces {
+            let t = Instant::now();
+            let r = f.prepare(&self.system);
+            self.timings.add(f.stage(), t.elapsed());
+            r?;
+        }
+        self.evaluate_forces()?;
+        let t2 = Instant::now();
+        let guarded =
+            self.guard_interval > 0 && self.system.step.is_multiple_of(self.guard_interval);
+        // On a guarded step the closing kick also runs the guard's particle test.
+        let particles_fine = self
+            .integrator
+            .second_half(&mut self.system, guarded.then_some(self.max_displacement));
+        self.timings.add(Stage::Integrate, t2.elapsed());
+        self.steps_taken += 1;
+        if guarded {
+            let t3 = Instant::now();
+            let r = self.check_stability(particles_fine);
+            if let (true, Some(good)) = (r.is_ok(), self.good.as_mut()) {
+                let p = &self.system.particles;
+                good.record(self.system.step, &p.id, &p.position, &p.velocity);
+            }
+            self.timings.add(Stage::StabilityGuard, t3.elapsed());
+            r?;
+        }
+        if !self.observers.is_empty() {
+            let mut observers = std::mem::take(&mut self.observers);
+            let r = observers.iter_mut().try_for_each(|o| {
+                if self.system.step.is_multiple_of(o.every().max(1)) {
+                    o.observe(self)
+                } else {
+                    Ok(())
+                }
+            });
+            self.observers = observers;
+            r?;
+        }
+        Ok(())
+    }
+
+    /// Re-evaluates every force of the current state (idempotent: same step, same noise). Steps
+    /// do this themselves; it is public for benchmarks and analysis of the force stage alone.
+    /// A force that fails (a user force naming a particle the scene lacks) leaves the forces
+    /// as far as they got; [`step`](Self::step) reports such errors.
+    pub fn recompute_forces(&mut self) {
+        let _ = self.recompute_forces_checked();
+    }
+
+    pub(crate) fn recompute_forces_checked(&mut self) -> Result<()> {
+        let t = Instant::now();
+        self.system.sort_by_cell();
+        self.timings.add(Stage::CellList, t.elapsed());
+        self.evaluate_forces()
+    }
+
+    /// Evaluates every force of the current step into the force array, in list order (the
+    /// particles sorted by cell).
+    fn evaluate_forces(&mut self) -> Result<()> {
+        let mut force = std::mem::take(&mut self.system.particles.force);
+        if !self.forces.first().is_some_and(|f| f.overwrites()) {
+            force.fill(Vector::ZERO);
+        }
+        let mut result = Ok(());
+        for f in &mut self.forces {
+            let t = Instant::now();
+            result = f.add_forces(&self.system, &mut force);
+            self.timings.add(f.stage(), t.elapsed());
+            if result.is_err() {
+                break;
+            }
+        }
+        self.system.particles.force = force;
+        result
+    }
+
+    /// Membrane forces of the initial configuration (the inner loop starts from them).
+    pub(crate) fn init_membrane_forces(&mut self) -> Result<()> {
+        for c in 0..self.system.cells.len() {
+            let chain = self.system.cell_chain(c).unwrap_or_default();
+            self.system.cells[c].eval_membrane(&chain)?;
+        }
+        Ok(())
+    }
+
+    /// The guard's checks; `particles_fine` is the particle test the closing kick ran. If it
+    /// failed, the first bad particle is searched in storage order; then every part's checks.
+    fn check_stability(&self, particles_fine: bool) -> Result<()> {
+        let hint = self.report.hint();
+        if !particles_fine {
+            crate::guard::find_bad_particle(&self.system, self.max_displacement, &hint)?;
+        }
+        for f in &self.forces {
+            f.check(&self.system, &hint)?;
+        }
+        for b in &self.boundaries {
+            b.check(&self.system, &hint)?;
+        }
+        Ok(())
+    }
+
+    /// The time-step limits of the scene at step `dt`, from every force.
+    pub(crate) fn compute_report(&self, dt: Real) -> Result<StabilityReport> {
+        let mut limits = Vec::new();
+        for f in &self.forces {
+            limits.extend(f.limits(&self.system, dt)?);
+        }
+        Ok(StabilityReport {
+            dt,
+            density: self.system.density(),
+            limits,
+        })
+    }
+
+    /// The effects this scene holds, read from its parts: the integrator, each boundary, the
+    /// cell list, each force, and the stability guard when it is on.
+    pub fn effects(&self) -> Vec<Effect> {
+        let mut effects = vec![Effect::Integrator];
+        for b in &self.boundaries {
+            effects.extend(b.effects());
+        }
+        effects.push(Effect::CellList);
+        for f in &self.forces {
+            effects.extend(f.effects());
+        }
+        if self.guard_interval > 0 {
+            effects.push(Effect::StabilityGuard);
+        }
+        effects
+    }
+
+    /// `true` if the scene holds `effect`.
+    pub fn has_effect(&self, effect: Effect) -> bool {
+        self.effects().contains(&effect)
+    }
+}
+
+/// An [`Error::Unstable`] from a part, with the scene's time-step summary added to its hint.
+fn with_hint(e: Error, report: &StabilityReport) -> Error {
+    match e {
+        Error::Unstable {
+            step,
+            particle,
+            quantity,
+            value,
+            hint,
+        } => Error::Unstable {
+            step,
+            particle,
+            quantity,
+            value,
+            hint: format!("{hint}; {}", report.hint()),
+        },
+        other => other,
+    }
+}
