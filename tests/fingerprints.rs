@@ -1,0 +1,140 @@
+//! Every example scene file, built with `dpd_rbc::scene::Scene` and run for 1,000 steps, gives the
+//! same whole state as recorded here: particles (id, species, position, velocity, force), step
+//! count, barrier counters, lost particles, wall impulses and the cells' bead rings, hashed by
+//! `tests/common/fingerprint.rs`. Only the public API is used, so an internal refactor that
+//! keeps the trajectory keeps these numbers.
+//!
+//! `cargo test --release --test fingerprints -- --nocapture` prints every fingerprint.
+
+mod common;
+
+use common::fingerprint::fingerprint;
+use dpd_rbc::scene::Scene;
+
+/// Steps each scene runs before the second fingerprint.
+const STEPS: u64 = 1_000;
+
+/// Per scene file: the fingerprint right after the build and after [`STEPS`] steps.
+///
+/// Made by `cargo test --release --test fingerprints -- --nocapture` on the engine as it was
+/// before the step was split into integrator, forces, boundaries and observers; the same
+/// numbers must come out of every build (any thread count, `parallel` on or off). If a change
+/// alters a trajectory on purpose (a new kernel, another noise stream, an edited scene file),
+/// run that command, copy the printed values here and say why in the commit. The build value
+/// tells a changed set-up (placement, initial velocities, first forces) from a changed step.
+const GOLDEN: &[(&str, u64, u64)] = &[
+    ("fluid.toml", 0x4d0d_e72d_cda7_7493, 0x1e83_edc2_7098_51c5),
+    (
+        "migration.toml",
+        0xe346_1db6_e1ec_95d4,
+        0x0a38_e479_3d76_8084,
+    ),
+    (
+        "parachute.toml",
+        0x3e14_5c1f_ee66_dac6,
+        0xde2b_bb73_f28f_77ac,
+    ),
+    (
+        "poiseuille.toml",
+        0xc6b3_2e2f_260c_c335,
+        0xd3a2_c341_90e1_95d5,
+    ),
+    ("shear.toml", 0xc67a_3413_24ad_8367, 0x2180_415f_f93e_8b42),
+];
+
+/// Scene files that are not simulation scenes today. `deflation.toml` is a membrane-only
+/// `[deflation]` table (the FIRE shape optimisation run by `examples/run_scene.rs`), which
+/// `Scene` does not read; once it loads as a scene, give it a golden above.
+const SKIPPED: &[&str] = &["deflation.toml"];
+
+fn scene_path(name: &str) -> String {
+    format!("{}/examples/scenes/{name}", env!("CARGO_MANIFEST_DIR"))
+}
+
+/// `x` as Rust hex with `_` every four digits, as the constants above are written.
+fn hex(x: u64) -> String {
+    let digits = format!("{x:016x}");
+    let groups: Vec<&str> = (0..4).map(|k| &digits[4 * k..4 * k + 4]).collect();
+    format!("0x{}", groups.join("_"))
+}
+
+/// Builds `name`, runs it and compares both fingerprints with the goldens.
+fn check(name: &str) {
+    let &(_, built_golden, run_golden) = GOLDEN
+        .iter()
+        .find(|g| g.0 == name)
+        .unwrap_or_else(|| panic!("no golden for {name}"));
+    let scene = Scene::from_file(scene_path(name)).unwrap();
+    let mut sim = scene.build().unwrap();
+    let built = fingerprint(&sim);
+    sim.run(STEPS).unwrap();
+    let run = fingerprint(&sim);
+    println!("\ngolden: (\"{name}\", {}, {}),", hex(built), hex(run));
+    assert_eq!(
+        (built, run),
+        (built_golden, run_golden),
+        "{name}: fingerprints (build {}, after {STEPS} steps {}) differ from the goldens \
+         (build {}, after {STEPS} steps {})",
+        hex(built),
+        hex(run),
+        hex(built_golden),
+        hex(run_golden)
+    );
+}
+
+#[test]
+fn fluid_scene() {
+    check("fluid.toml");
+}
+
+#[test]
+fn migration_scene() {
+    check("migration.toml");
+}
+
+#[test]
+fn parachute_scene() {
+    check("parachute.toml");
+}
+
+#[test]
+fn poiseuille_scene() {
+    check("poiseuille.toml");
+}
+
+#[test]
+fn shear_scene() {
+    check("shear.toml");
+}
+
+/// A scene file added without a golden (or a golden left for a removed file) fails here.
+#[test]
+fn every_scene_file_has_a_golden_or_a_reason() {
+    let mut files: Vec<String> = std::fs::read_dir(scene_path(""))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".toml") || n.ends_with(".json"))
+        .collect();
+    files.sort();
+    let mut covered: Vec<String> = GOLDEN
+        .iter()
+        .map(|g| g.0)
+        .chain(SKIPPED.iter().copied())
+        .map(String::from)
+        .collect();
+    covered.sort();
+    assert_eq!(files, covered);
+}
+
+/// The skipped files really are not simulation scenes yet (when one becomes loadable, this
+/// fails and asks for its golden).
+#[test]
+fn skipped_files_do_not_load_as_scenes() {
+    for name in SKIPPED {
+        let built = Scene::from_file(scene_path(name)).and_then(|s| s.build());
+        assert!(
+            built.is_err(),
+            "{name} now builds as a simulation scene: add its fingerprints to GOLDEN"
+        );
+    }
+}
