@@ -54,16 +54,25 @@ pub mod units;
 pub use error::{Error, Result};
 pub use simulation::{Simulation, SimulationBuilder};
 
-/// The types most scenes need.
+/// The types most scenes need: the box, species and pair parameters, cells and their
+/// membranes, scenes and presets, the parts of a step and the observers.
 pub mod prelude {
-    pub use crate::boundary::{AdaptiveWallForce, Reflection, Walls};
+    pub use crate::boundary::{AdaptiveWallForce, Boundary, Reflection, Walls};
+    pub use crate::cells::{Cell, CellConfig, Cytosol, MembraneParams, Substeps};
     pub use crate::domain::Domain;
     pub use crate::dpd::noise::Seed;
     pub use crate::effects::{Effect, Stage};
     pub use crate::error::{Error, Result};
+    pub use crate::forces::{ExternalForce, Force};
     pub use crate::forcing::{BodyForce, InitialFlow};
+    pub use crate::integrator::Integrator;
     pub use crate::math::{Real, Vector};
+    pub use crate::membrane::{EnergyTerm, MembraneModel, check_gradient};
+    pub use crate::observe::{BlockAverage, Observer};
     pub use crate::particles::{ParticleId, SpeciesId};
+    pub use crate::scene::Scene;
+    pub use crate::scenes::{ChannelCell, ShearCell};
     pub use crate::simulation::{Simulation, SimulationBuilder};
     pub use crate::species::{InteractionMatrix, PairParams, Species, SpeciesTable};
+    pub use crate::system::System;
 }
