@@ -1,8 +1,8 @@
 //! A public checker of analytic forces against central differences of the energy, usable on any
 //! [`EnergyTerm`], including terms defined outside this crate.
 
-use super::energy::EnergyTerm;
 use super::error::{MembraneError, positive};
+use super::energy::EnergyTerm;
 use crate::math::{Real, Vector, cross};
 use serde::{Deserialize, Serialize};
 
@@ -43,11 +43,22 @@ pub struct GradientReport {
     pub force_scale: Real,
     /// Largest `|F_analytic - F_numeric|` over every coordinate (kT / r_c).
     pub worst_absolute_error: Real,
-    /// Rounding-noise level of the central differences, `eps max|E(r +- h e)| / h`
-    /// (kT / r_c). Where every force is of this order (a configuration at an extremum, such as
-    /// bending on a regular polygon) the relative error is noise; compare
-    /// `worst_absolute_error` with `noise` instead (see [`GradientReport::passes`]).
+    /// The absolute force error a correct term can show from rounding alone (kT / r_c):
+    /// `1.5 energy_noise / step + eps curvature l`, the rounding of the extrapolated central
+    /// differences plus that of the analytic forces (`l` the mean bond length). It does not
+    /// depend on the energy's value, which at an exact minimum can be ~0 while the terms
+    /// summed to it are not (bending on a regular polygon with `theta0 = 2 pi / N`: E ~ 1e-28,
+    /// summands ~ k_b kT). See [`GradientReport::passes`].
     pub noise: Real,
+    /// Rounding level of one energy evaluation (kT), measured: the root mean square over all
+    /// coordinates of the fourth difference `E(-2h) - 4 E(-h) + 6 E(0) - 4 E(h) + E(2h)` (whose
+    /// smooth part, `h^4 d^4E/dx^4`, is negligible at the default step) over `sqrt(70)`, its
+    /// standard deviation for independent errors of unit size; at least `eps max|E|`. A
+    /// non-smooth energy (a kink within `2h` of a bead) raises it.
+    pub energy_noise: Real,
+    /// Largest `|d^2E/dx^2|` over every coordinate (kT / r_c^2), from the second differences: the
+    /// force a displacement of one bond length causes is about `curvature l`.
+    pub curvature: Real,
     /// The finite-difference step used (r_c).
     pub step: Real,
     /// Energy at the given positions (kT).
@@ -62,23 +73,36 @@ pub struct GradientReport {
 }
 
 impl GradientReport {
-    /// Whether the analytic forces agree with the differences: `worst_relative_error < tol`, or,
-    /// where the forces are themselves at the rounding-noise level, `worst_absolute_error` below
-    /// ten times [`GradientReport::noise`].
+    /// Whether the analytic forces agree with the differences: every coordinate's error is
+    /// within a relative part and the rounding floor,
+    /// `worst_absolute_error <= tol force_scale + 10 noise`. The factor 10 covers the largest of
+    /// the 2N coordinates' rounding errors (a few standard deviations) with a margin; a wrong
+    /// sign or factor shows as an error of the size of the forces themselves.
     pub fn passes(&self, tol: Real) -> bool {
-        self.worst_relative_error < tol || self.worst_absolute_error < 10.0 * self.noise
+        self.worst_absolute_error <= tol * self.force_scale + 10.0 * self.noise
     }
 }
 
 /// Compare `term.add_forces` with the central-difference gradient over every coordinate of
 /// every bead.
 ///
-/// For each coordinate the central differences `D(h) = (E(r + h e) - E(r - h e)) / (2h)` at
-/// steps `h` and `2h` are combined by Richardson extrapolation, `dE/dx ~ (4 D(h) - D(2h)) / 3`
-/// (truncation error `O(h^4)`), so what remains is rounding, about
-/// [`GradientReport::noise`]. Costs `8 N` energy evaluations. A correct term on a smooth
-/// configuration reports a relative error around 1e-8 or less with the default step. Errors of
-/// the term itself (degenerate positions) are passed through.
+/// For each coordinate the central differences `D(h) = (E(x + h) - E(x - h)) / (2h)` at
+/// steps `h` and `2h` (with `2h` the distance between the two perturbed coordinates as stored,
+/// so that the rounding of `x +- h` does not enter) are combined by Richardson extrapolation,
+/// `dE/dx ~ (4 D(h) - D(2h)) / 3` (truncation error `O(h^4)`), so what remains is rounding.
+///
+/// Error model: with energy evaluations in error by up to `sigma` (kT), the extrapolation is
+/// in error by up to `(4/3) (2 sigma) / (2h) + (1/3) (2 sigma) / (4h) = 1.5 sigma / h`;
+/// `sigma` is measured from the same evaluations
+/// ([`GradientReport::energy_noise`]), because it is set by the sizes of the numbers the term
+/// adds up, not by the energy's value. The analytic forces carry rounding of about `eps` times
+/// the force scale `curvature l`. Their sum is [`GradientReport::noise`], the floor of
+/// [`GradientReport::passes`]. Costs `8 N` energy evaluations.
+///
+/// A correct term on a smooth configuration reports a relative error around 1e-8 or less with
+/// the default step. At an exact minimum every force vanishes, so a wrong sign or factor of
+/// the forces cannot show there: check a perturbed configuration too. Errors of the term
+/// itself (degenerate positions) are passed through.
 pub fn check_gradient<T: EnergyTerm + ?Sized>(
     term: &T,
     pos: &[Vector],
@@ -88,15 +112,16 @@ pub fn check_gradient<T: EnergyTerm + ?Sized>(
     if n == 0 {
         return Err(MembraneError::TooFewBeads { n });
     }
+    let mut perimeter = 0.0;
+    for k in 0..n {
+        perimeter += (pos[(k + 1) % n] - pos[k]).length();
+    }
+    let mean_bond = perimeter / n as Real;
     let step = match options.step {
         Some(h) => positive("step", h)?,
         None => {
             positive("relative_step", options.relative_step)?;
-            let mut sum = 0.0;
-            for k in 0..n {
-                sum += (pos[(k + 1) % n] - pos[k]).length();
-            }
-            positive("step", options.relative_step * sum / n as Real)?
+            positive("step", options.relative_step * mean_bond)?
         }
     };
     let floor = positive("force_floor", options.force_floor)?;
@@ -107,23 +132,39 @@ pub fn check_gradient<T: EnergyTerm + ?Sized>(
     let mut numeric = vec![Vector::ZERO; n];
     let mut work = pos.to_vec();
     let mut e_max = energy.abs();
+    let (mut fourth_sq, mut curvature): (Real, Real) = (0.0, 0.0);
     for k in 0..n {
         for axis in 0..2 {
             let x0 = work[k][axis];
-            let mut diff = [0.0; 2];
-            for (slot, h) in [step, 2.0 * step].into_iter().enumerate() {
-                work[k][axis] = x0 + h;
-                let ep = term.energy(&work)?;
-                work[k][axis] = x0 - h;
-                let em = term.energy(&work)?;
-                e_max = e_max.max(ep.abs()).max(em.abs());
-                diff[slot] = (ep - em) / (2.0 * h);
+            // e[j] = E at x0 + (j - 2) h, j = 0..5 (e[2] = E(x0)).
+            let mut e = [energy; 5];
+            let mut x = [x0; 5];
+            for j in [0usize, 1, 3, 4] {
+                x[j] = x0 + (j as Real - 2.0) * step;
+                work[k][axis] = x[j];
+                e[j] = term.energy(&work)?;
+                e_max = e_max.max(e[j].abs());
             }
             work[k][axis] = x0;
+            if x[3] <= x[1] || x[4] <= x[0] {
+                return Err(MembraneError::InvalidParameter {
+                    name: "step",
+                    value: step,
+                    reason: "below the rounding of a coordinate: x + h rounds to x",
+                });
+            }
+            let d1 = (e[3] - e[1]) / (x[3] - x[1]);
+            let d2 = (e[4] - e[0]) / (x[4] - x[0]);
             // Richardson extrapolation of the two central differences: O(h^4) truncation.
-            numeric[k][axis] = -(4.0 * diff[0] - diff[1]) / 3.0;
+            numeric[k][axis] = -(4.0 * d1 - d2) / 3.0;
+            let fourth = e[0] - 4.0 * e[1] + 6.0 * e[2] - 4.0 * e[3] + e[4];
+            fourth_sq += fourth * fourth;
+            let h = 0.5 * (x[3] - x[1]);
+            curvature = curvature.max(((e[3] - 2.0 * e[2] + e[1]) / (h * h)).abs());
         }
     }
+    let energy_noise = (Real::EPSILON * e_max).max((fourth_sq / (70.0 * (2 * n) as Real)).sqrt());
+    let noise = 1.5 * energy_noise / step + Real::EPSILON * curvature * mean_bond;
     let mut scale: Real = floor;
     for k in 0..n {
         scale = scale.max(analytic[k].abs().max_element());
@@ -145,7 +186,9 @@ pub fn check_gradient<T: EnergyTerm + ?Sized>(
     Ok(GradientReport {
         worst_relative_error: worst / scale,
         worst_absolute_error: worst,
-        noise: Real::EPSILON * e_max / step,
+        noise,
+        energy_noise,
+        curvature,
         worst_bead,
         worst_axis,
         force_scale: scale,
