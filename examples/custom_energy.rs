@@ -177,27 +177,9 @@ fn main() -> Result<(), MembraneError> {
         if !json {
             println!("-- built-in terms on the {label}");
         }
-        check(
-            &mut checks,
-            model.spring.as_ref().expect("spring"),
-            label,
-            pos,
-            json,
-        )?;
-        check(
-            &mut checks,
-            model.area.as_ref().expect("area"),
-            label,
-            pos,
-            json,
-        )?;
-        check(
-            &mut checks,
-            model.bending.as_ref().expect("bending"),
-            label,
-            pos,
-            json,
-        )?;
+        for term in model.terms() {
+            check(&mut checks, term.as_term(), label, pos, json)?;
+        }
         check(&mut checks, &model, label, pos, json)?;
     }
     let (passes, caught) = (ok < PASS_TOL, bad > 1e-2);

@@ -795,12 +795,10 @@ fn place_cell(k: usize, config: &CellConfig, ctx: &mut Placement<'_>) -> Result<
     Ok(Cell {
         beads: bead_ids,
         reference_area: model
-            .area
-            .as_ref()
+            .area()
             .map_or(crate::membrane::ring::signed_area(&beads)?, |a| a.a0()),
         reference_perimeter: model
-            .spring
-            .as_ref()
+            .spring()
             .map_or(crate::membrane::ring::perimeter(&beads)?, |s| {
                 s.l0() * n as Real
             }),

@@ -1,8 +1,8 @@
 //! Area constraint energy, the paper's eq. 3 (with one total area, as DESIGN.md mends it).
 
-use super::energy::EnergyTerm;
 use super::error::{MembraneError, positive};
 use super::ring::{bond, check_finite_forces, check_forces, check_positions, next, prev, shoelace};
+use super::term::{EnergyTerm, MembraneTerm};
 use crate::math::{Real, Vector};
 use serde::{Deserialize, Serialize};
 
@@ -98,5 +98,20 @@ impl EnergyTerm for AreaTerm {
         }
         check_finite_forces(forces)?;
         Ok(self.energy_of(area))
+    }
+}
+
+impl MembraneTerm for AreaTerm {
+    fn n_beads(&self) -> usize {
+        self.n
+    }
+
+    /// `4 k_a kT l^2 / A0^2 + 1` (kT / r_c^2) with `l = spacing`: four times the curvature of
+    /// eq. 3 along one bead's own area gradient (`|dA/dr_k| ~ l`), plus 1 kT / r_c^2 for the
+    /// pressure term `p d^2A/dr^2`. The collective breathing mode, `N k_a kT l^2 / A0^2` (about
+    /// 32 kT / r_c^2 for the paper's cell), is not covered; it is below 1e-3 of the springs'
+    /// `4 k_s kT / l0^2`, and the estimate is kept so that sub-step counts stay as they were.
+    fn stiffness(&self, spacing: Real) -> Real {
+        self.k_a * self.kt * (spacing * spacing) / (self.a0 * self.a0) * 4.0 + 1.0
     }
 }

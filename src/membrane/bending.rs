@@ -1,9 +1,9 @@
 //! Bending energy of adjacent bonds, the paper's eq. 4 (with the bending modulus `k_b`, as
 //! DESIGN.md mends the paper's `k_spring`).
 
-use super::energy::EnergyTerm;
 use super::error::{MembraneError, finite, positive};
 use super::ring::{bond, check_finite_forces, check_forces, check_positions, next, prev};
+use super::term::{EnergyTerm, MembraneTerm};
 use crate::math::{Real, Vector, cross};
 use serde::{Deserialize, Serialize};
 
@@ -119,5 +119,18 @@ impl EnergyTerm for BendingTerm {
         }
         check_finite_forces(forces)?;
         Ok(kk * sum)
+    }
+}
+
+impl MembraneTerm for BendingTerm {
+    fn n_beads(&self) -> usize {
+        self.n
+    }
+
+    /// `16 k_b kT / l^2` (kT / r_c^2) with `l = spacing`: the stiffest mode is a zigzag, which
+    /// at amplitude `u` bends every corner by `4 u / l` and so costs
+    /// `(k_b kT / 2) (4 u / l)^2 = (1/2) (16 k_b kT / l^2) u^2` per bead.
+    fn stiffness(&self, spacing: Real) -> Real {
+        16.0 * self.k_b * self.kt / (spacing * spacing)
     }
 }

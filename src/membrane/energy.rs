@@ -1,61 +1,82 @@
-//! The [`EnergyTerm`] trait shared by every membrane energy, and [`MembraneModel`], the sum of
-//! the paper's three terms (eq. 1: `E_total = E_spring + E_area + E_bending`).
+//! [`MembraneModel`], the membrane energy as a list of terms: by default the paper's three
+//! (eq. 1: `E_total = E_spring + E_area + E_bending`), plus any [`UserTerm`]s.
+
+use serde::{Deserialize, Serialize};
 
 use super::area::AreaTerm;
 use super::bending::BendingTerm;
 use super::error::MembraneError;
 use super::ring;
 use super::spring::SpringTerm;
+pub use super::term::EnergyTerm;
+use super::term::{MembraneTerm, UserTerm};
 use crate::math::{Real, Vector};
-use serde::{Deserialize, Serialize};
 
-/// A potential energy of a ring of beads with its analytic gradient.
-///
-/// Positions are given in ring order (bead `k` bonded to `k - 1` and `k + 1` cyclically), in
-/// units of r_c; energies are in the units of the term's `kt` (kT), forces in kT / r_c.
-///
-/// Implementors must keep [`EnergyTerm::add_forces`] equal to minus the gradient of
-/// [`EnergyTerm::energy`]; [`super::check_gradient`] verifies this by central differences and
-/// works for terms defined outside this crate.
-pub trait EnergyTerm {
-    /// A short human-readable name (`"spring"`, `"area"`, `"bending"`, ...).
-    fn name(&self) -> &str;
-
-    /// Energy `E(r_0, ..., r_{N-1})` in kT.
-    fn energy(&self, pos: &[Vector]) -> Result<Real, MembraneError>;
-
-    /// Add the forces `F_k = -dE/dr_k` (kT / r_c) to `forces` and return the energy (kT).
-    ///
-    /// On error `forces` may hold a partial accumulation and must be discarded.
-    fn add_forces(&self, pos: &[Vector], forces: &mut [Vector]) -> Result<Real, MembraneError>;
+/// One term of a [`MembraneModel`]: one of the paper's (held by value, so a model of them is
+/// `Serialize`) or a user term.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ModelTerm {
+    /// Spring term, eq. 2.
+    Spring(SpringTerm),
+    /// Area term, eq. 3.
+    Area(AreaTerm),
+    /// Bending term, eq. 4.
+    Bending(BendingTerm),
+    /// A term defined outside this crate; not serialisable (serialising it is an error).
+    #[serde(skip)]
+    User(UserTerm),
 }
 
-impl<T: EnergyTerm + ?Sized> EnergyTerm for &T {
-    fn name(&self) -> &str {
-        (**self).name()
+impl ModelTerm {
+    /// The term as a [`MembraneTerm`].
+    pub fn as_term(&self) -> &dyn MembraneTerm {
+        match self {
+            ModelTerm::Spring(t) => t,
+            ModelTerm::Area(t) => t,
+            ModelTerm::Bending(t) => t,
+            ModelTerm::User(t) => &*t.0,
+        }
     }
-    fn energy(&self, pos: &[Vector]) -> Result<Real, MembraneError> {
-        (**self).energy(pos)
-    }
-    fn add_forces(&self, pos: &[Vector], forces: &mut [Vector]) -> Result<Real, MembraneError> {
-        (**self).add_forces(pos, forces)
-    }
-}
 
-impl<T: EnergyTerm + ?Sized> EnergyTerm for Box<T> {
-    fn name(&self) -> &str {
-        (**self).name()
-    }
-    fn energy(&self, pos: &[Vector]) -> Result<Real, MembraneError> {
-        (**self).energy(pos)
-    }
-    fn add_forces(&self, pos: &[Vector], forces: &mut [Vector]) -> Result<Real, MembraneError> {
-        (**self).add_forces(pos, forces)
+    /// `true` for a user term.
+    pub fn is_user(&self) -> bool {
+        matches!(self, ModelTerm::User(_))
     }
 }
 
-/// Energy of each of the paper's terms and their sum, in kT.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+impl From<SpringTerm> for ModelTerm {
+    fn from(t: SpringTerm) -> Self {
+        ModelTerm::Spring(t)
+    }
+}
+impl From<AreaTerm> for ModelTerm {
+    fn from(t: AreaTerm) -> Self {
+        ModelTerm::Area(t)
+    }
+}
+impl From<BendingTerm> for ModelTerm {
+    fn from(t: BendingTerm) -> Self {
+        ModelTerm::Bending(t)
+    }
+}
+impl From<UserTerm> for ModelTerm {
+    fn from(t: UserTerm) -> Self {
+        ModelTerm::User(t)
+    }
+}
+
+/// The energy of one term of a model (kT).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TermEnergy {
+    /// The term's [`EnergyTerm::name`].
+    pub name: String,
+    /// Its energy (kT).
+    pub energy: Real,
+}
+
+/// Energy of each term of a model and their sum, in kT.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct EnergyBreakdown {
     /// Spring energy, eq. 2 (kT); 0 if the model has no spring term.
     pub spring: Real,
@@ -63,64 +84,108 @@ pub struct EnergyBreakdown {
     pub area: Real,
     /// Bending energy, eq. 4 (kT); 0 if the model has no bending term.
     pub bending: Real,
-    /// `spring + area + bending` (kT).
+    /// Every term's energy in model order, user terms included.
+    #[serde(default)]
+    pub terms: Vec<TermEnergy>,
+    /// Sum of all terms in model order (kT); `spring + area + bending` for the paper's model.
     pub total: Real,
 }
 
-/// The membrane energy of the paper, eq. 1: `E_total = E_spring + E_area + E_bending`.
+/// The membrane energy: a sum of terms, evaluated in list order.
 ///
-/// Each term is optional, so a scene holds only the effects it asked for (no bending term when
-/// no `k_b` was given). With `check_simple` set (the default of [`MembraneModel::new`]), every
-/// evaluation also runs [`ring::check_ring`] and refuses a self-intersecting or clockwise ring;
-/// the per-term evaluations only run the cheap O(N) checks.
+/// The paper's model, eq. 1, is `E_total = E_spring + E_area + E_bending`
+/// ([`MembraneModel::paper`], [`MembraneModel::new`]); a scene holds only the terms it asked for
+/// (no bending term when no `k_b` was given), and [`MembraneModel::with_term`] appends user
+/// terms. All terms are built for the same bead count. With `check_simple` set (the default),
+/// every evaluation also runs [`ring::check_ring`] and refuses a self-intersecting or clockwise
+/// ring; the per-term evaluations only run the cheap O(N) checks.
+///
+/// Serialises as its list of terms; a model holding a [`UserTerm`] does not serialise (the
+/// serialiser reports an error). The form of earlier versions, one optional field per paper
+/// term, is still read.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "ModelWire")]
 pub struct MembraneModel {
-    /// Spring term (eq. 2), if any.
-    pub spring: Option<SpringTerm>,
-    /// Area term (eq. 3), if any.
-    pub area: Option<AreaTerm>,
-    /// Bending term (eq. 4), if any.
-    pub bending: Option<BendingTerm>,
+    terms: Vec<ModelTerm>,
     /// Run the full simplicity and orientation check on every evaluation.
     pub check_simple: bool,
 }
 
+/// What a serialised [`MembraneModel`] may look like: the current list, or the three optional
+/// fields checkpoints held before the model became a list.
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum ModelWire {
+    Terms {
+        terms: Vec<ModelTerm>,
+        check_simple: bool,
+    },
+    Fields {
+        spring: Option<SpringTerm>,
+        area: Option<AreaTerm>,
+        bending: Option<BendingTerm>,
+        check_simple: bool,
+    },
+}
+
+impl TryFrom<ModelWire> for MembraneModel {
+    type Error = MembraneError;
+    fn try_from(w: ModelWire) -> Result<Self, MembraneError> {
+        let (mut model, check_simple) = match w {
+            ModelWire::Terms {
+                terms,
+                check_simple,
+            } => (Self::from_terms(terms)?, check_simple),
+            ModelWire::Fields {
+                spring,
+                area,
+                bending,
+                check_simple,
+            } => (Self::new(spring, area, bending)?, check_simple),
+        };
+        model.check_simple = check_simple;
+        Ok(model)
+    }
+}
+
 impl MembraneModel {
-    /// A model from the given terms, with the full ring check on.
+    /// A model of the given paper terms, in the order spring, area, bending, with the full ring
+    /// check on.
     ///
-    /// Errors with [`MembraneError::LengthMismatch`] if the terms were built for different bead
+    /// Errors with [`MembraneError::TermBeadCount`] if the terms were built for different bead
     /// counts, and with [`MembraneError::InvalidParameter`] (name `terms`) if all are `None`.
     pub fn new(
         spring: Option<SpringTerm>,
         area: Option<AreaTerm>,
         bending: Option<BendingTerm>,
     ) -> Result<Self, MembraneError> {
-        let counts: Vec<usize> = [
-            spring.as_ref().map(|t| t.n_beads()),
-            area.as_ref().map(|t| t.n_beads()),
-            bending.as_ref().map(|t| t.n_beads()),
-        ]
-        .into_iter()
-        .flatten()
-        .collect();
-        let Some(&n) = counts.first() else {
+        let terms = [
+            spring.map(ModelTerm::Spring),
+            area.map(ModelTerm::Area),
+            bending.map(ModelTerm::Bending),
+        ];
+        Self::from_terms(terms.into_iter().flatten().collect())
+    }
+
+    /// A model of `terms`, evaluated in this order, with the full ring check on.
+    ///
+    /// Errors as [`MembraneModel::new`]: [`MembraneError::TermBeadCount`] naming the first term
+    /// whose bead count differs from the first term's, [`MembraneError::InvalidParameter`] (name
+    /// `terms`) for an empty list.
+    pub fn from_terms(terms: Vec<ModelTerm>) -> Result<Self, MembraneError> {
+        let Some(first) = terms.first() else {
             return Err(MembraneError::InvalidParameter {
                 name: "terms",
                 value: 0.0,
                 reason: "a membrane model needs at least one energy term",
             });
         };
-        if let Some(&m) = counts.iter().find(|&&m| m != n) {
-            return Err(MembraneError::LengthMismatch {
-                what: "terms",
-                expected: n,
-                got: m,
-            });
+        let n = first.as_term().n_beads();
+        for t in &terms {
+            check_count(t.as_term(), n)?;
         }
         Ok(Self {
-            spring,
-            area,
-            bending,
+            terms,
             check_simple: true,
         })
     }
@@ -146,14 +211,56 @@ impl MembraneModel {
         )
     }
 
+    /// The same model with `term` appended (evaluated after the terms already held).
+    ///
+    /// Errors with [`MembraneError::TermBeadCount`] if `term` was built for another bead count.
+    pub fn with_term(mut self, term: impl Into<ModelTerm>) -> Result<Self, MembraneError> {
+        let term = term.into();
+        check_count(term.as_term(), self.n_beads())?;
+        self.terms.push(term);
+        Ok(self)
+    }
+
+    /// The terms in evaluation order.
+    pub fn terms(&self) -> &[ModelTerm] {
+        &self.terms
+    }
+
+    /// The user terms, in evaluation order.
+    pub fn user_terms(&self) -> impl Iterator<Item = &UserTerm> {
+        self.terms.iter().filter_map(|t| match t {
+            ModelTerm::User(u) => Some(u),
+            _ => None,
+        })
+    }
+
+    /// The first spring term (eq. 2), if any.
+    pub fn spring(&self) -> Option<&SpringTerm> {
+        self.terms.iter().find_map(|t| match t {
+            ModelTerm::Spring(s) => Some(s),
+            _ => None,
+        })
+    }
+
+    /// The first area term (eq. 3), if any.
+    pub fn area(&self) -> Option<&AreaTerm> {
+        self.terms.iter().find_map(|t| match t {
+            ModelTerm::Area(a) => Some(a),
+            _ => None,
+        })
+    }
+
+    /// The first bending term (eq. 4), if any.
+    pub fn bending(&self) -> Option<&BendingTerm> {
+        self.terms.iter().find_map(|t| match t {
+            ModelTerm::Bending(b) => Some(b),
+            _ => None,
+        })
+    }
+
     /// Number of beads the terms were built for.
     pub fn n_beads(&self) -> usize {
-        self.spring
-            .as_ref()
-            .map(|t| t.n_beads())
-            .or(self.area.as_ref().map(|t| t.n_beads()))
-            .or(self.bending.as_ref().map(|t| t.n_beads()))
-            .unwrap_or(0)
+        self.terms.first().map_or(0, |t| t.as_term().n_beads())
     }
 
     /// Energy of each term and the total, in kT.
@@ -161,42 +268,74 @@ impl MembraneModel {
         if self.check_simple {
             ring::check_ring(pos)?;
         }
-        let spring = self.spring.as_ref().map_or(Ok(0.0), |t| t.energy(pos))?;
-        let area = self.area.as_ref().map_or(Ok(0.0), |t| t.energy(pos))?;
-        let bending = self.bending.as_ref().map_or(Ok(0.0), |t| t.energy(pos))?;
-        Ok(EnergyBreakdown {
-            spring,
-            area,
-            bending,
-            total: spring + area + bending,
-        })
+        let mut out = EnergyBreakdown::default();
+        for t in &self.terms {
+            let e = t.as_term().energy(pos)?;
+            match t {
+                ModelTerm::Spring(_) => out.spring += e,
+                ModelTerm::Area(_) => out.area += e,
+                ModelTerm::Bending(_) => out.bending += e,
+                ModelTerm::User(_) => {}
+            }
+            out.total += e;
+            out.terms.push(TermEnergy {
+                name: t.as_term().name().to_string(),
+                energy: e,
+            });
+        }
+        Ok(out)
     }
 
-    /// Largest angular frequency of the bead motion (1 / t_DPD for bead mass `mass`), an upper
-    /// estimate from the stiffest local modes: `omega_max^2 = (4 k_s kT / l0^2 + 16 k_b kT /
-    /// l0^2) / m`, with the bending part using the spring's `l0` (or the area's radius scale if
-    /// there is no spring term). A stable explicit step is below `2 / omega_max`.
-    pub fn omega_max(&self, mass: Real) -> Real {
-        let l0 = match (&self.spring, &self.area) {
+    /// The bond length the stiffness estimates are evaluated at (r_c): the first spring term's
+    /// `l0`; without one, the perimeter over N of the circle of the first area term's `A0`,
+    /// `2 pi sqrt(A0 / pi) / N`; without either, 1.
+    pub fn bead_spacing(&self) -> Real {
+        match (self.spring(), self.area()) {
             (Some(s), _) => s.l0(),
             (None, Some(a)) => {
                 (a.a0() / std::f64::consts::PI).sqrt() * std::f64::consts::TAU / a.n_beads() as Real
             }
             _ => 1.0,
-        };
+        }
+    }
+
+    /// Largest angular frequency of the bead motion (1 / t_DPD for bead mass `mass`), an upper
+    /// estimate from the stiffest local modes: `omega_max^2 = sum_terms stiffness / m`
+    /// ([`MembraneTerm::stiffness`] at [`bead_spacing`](Self::bead_spacing) `l`), for the
+    /// paper's terms `(4 k_s kT / l0^2 + 16 k_b kT / l^2 + 4 k_a kT l^2 / A0^2 + 1) / m`. A stable
+    /// explicit step is below `2 / omega_max`.
+    ///
+    /// The paper's terms are added in the order spring, bending, area, then the user terms in
+    /// list order: the order this estimate has always used, so that the sub-step counts of
+    /// existing scenes stay bit for bit what they were.
+    pub fn omega_max(&self, mass: Real) -> Real {
+        let l = self.bead_spacing();
         let mut k = 0.0;
-        if let Some(s) = &self.spring {
-            k += 4.0 * s.k_s() * s.kt() / (l0 * l0);
-        }
-        if let Some(b) = &self.bending {
-            k += 16.0 * b.k_b() * b.kt() / (l0 * l0);
-        }
-        if let Some(a) = &self.area {
-            // d^2E/dr^2 of the area term is at most k_a kT (2 l0)^2 / (4 A0^2) per bead pair plus
-            // the pressure term; use a generous bound.
-            k += a.k_a() * a.kt() * (l0 * l0) / (a.a0() * a.a0()) * 4.0 + 1.0;
+        let passes: [fn(&ModelTerm) -> bool; 4] = [
+            |t| matches!(t, ModelTerm::Spring(_)),
+            |t| matches!(t, ModelTerm::Bending(_)),
+            |t| matches!(t, ModelTerm::Area(_)),
+            ModelTerm::is_user,
+        ];
+        for pass in passes {
+            for t in self.terms.iter().filter(|t| pass(t)) {
+                k += t.as_term().stiffness(l);
+            }
         }
         (k / mass).sqrt()
+    }
+}
+
+/// `Err(TermBeadCount)` unless `term` was built for `n` beads.
+fn check_count(term: &dyn MembraneTerm, n: usize) -> Result<(), MembraneError> {
+    if term.n_beads() == n {
+        Ok(())
+    } else {
+        Err(MembraneError::TermBeadCount {
+            term: term.name().to_string(),
+            expected: n,
+            got: term.n_beads(),
+        })
     }
 }
 
@@ -214,14 +353,8 @@ impl EnergyTerm for MembraneModel {
             ring::check_ring(pos)?;
         }
         let mut e = 0.0;
-        if let Some(t) = &self.spring {
-            e += t.add_forces(pos, forces)?;
-        }
-        if let Some(t) = &self.area {
-            e += t.add_forces(pos, forces)?;
-        }
-        if let Some(t) = &self.bending {
-            e += t.add_forces(pos, forces)?;
+        for t in &self.terms {
+            e += t.as_term().add_forces(pos, forces)?;
         }
         Ok(e)
     }

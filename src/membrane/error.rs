@@ -45,6 +45,16 @@ pub enum MembraneError {
         /// Length of the slice given.
         got: usize,
     },
+    /// A membrane term was built for another bead count than the model or ring it is put in.
+    #[error("membrane term `{term}` was built for {got} beads, the ring has {expected}")]
+    TermBeadCount {
+        /// The term's name.
+        term: String,
+        /// Number of beads of the ring (or of the model's first term).
+        expected: usize,
+        /// Number of beads the term was built for.
+        got: usize,
+    },
     /// A bead position has a NaN or infinite coordinate.
     #[error("bead {bead} has a non-finite position ({x}, {y})")]
     NonFinitePosition {

@@ -2,7 +2,7 @@
 //! [`EnergyTerm`], including terms defined outside this crate.
 
 use super::error::{MembraneError, positive};
-use super::energy::EnergyTerm;
+use super::term::EnergyTerm;
 use crate::math::{Real, Vector, cross};
 use serde::{Deserialize, Serialize};
 

@@ -1,10 +1,11 @@
 //! A deterministic minimiser (FIRE) for membrane energies with no fluid and no noise, and the
 //! paper's deflation protocol (a circle deflated to a biconcave cell, the paper's Figure 2).
 
-use super::energy::{EnergyBreakdown, EnergyTerm, MembraneModel};
+use super::energy::{EnergyBreakdown, MembraneModel};
 use super::error::{MembraneError, finite, non_negative, positive};
 use super::ring::{check_simple, regular_polygon};
 use super::shape::{ShapeDescriptors, describe};
+use super::term::EnergyTerm;
 use crate::math::{Real, Vector};
 use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;

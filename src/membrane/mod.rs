@@ -1,7 +1,9 @@
 //! The red blood cell membrane: a closed ring of N beads with spring, area and bending energies
-//! (the paper's eqs. 1-5, with DESIGN.md's mends), each an [`EnergyTerm`] with analytic forces
-//! `F = -dE/dr`, a public gradient checker, shape descriptors, a FIRE minimiser and the
-//! deflation protocol that turns a circle into the biconcave cell (the paper's Figure 2).
+//! (the paper's eqs. 1-5, with DESIGN.md's mends), each a [`MembraneTerm`] with analytic forces
+//! `F = -dE/dr` and a stiffness estimate, summed in a [`MembraneModel`] that also takes terms
+//! defined outside this crate ([`UserTerm`]); a public gradient checker, shape descriptors, a
+//! FIRE minimiser and the deflation protocol that turns a circle into the biconcave cell (the
+//! paper's Figure 2).
 //!
 //! Units: lengths in r_c (1 um), energies in kT (the `kt` parameter of each term), forces in
 //! kT / r_c. Positions are slices in ring order (see [`ring`] for the orientation convention:
@@ -26,13 +28,15 @@ pub mod minimize;
 pub mod ring;
 pub mod shape;
 pub mod spring;
+pub mod term;
 
 pub use area::AreaTerm;
 pub use bending::BendingTerm;
-pub use energy::{EnergyBreakdown, EnergyTerm, MembraneModel};
+pub use energy::{EnergyBreakdown, MembraneModel, ModelTerm, TermEnergy};
 pub use error::MembraneError;
 pub use gradient_check::{GradientCheckOptions, GradientReport, check_gradient};
 pub use minimize::{DeflatedShape, DeflationProtocol, FireOptions, FireReport, minimize_fire};
 pub use ring::Ring;
 pub use shape::{ShapeDescriptors, describe};
 pub use spring::SpringTerm;
+pub use term::{EnergyTerm, MembraneTerm, UserTerm};

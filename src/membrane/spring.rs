@@ -1,8 +1,8 @@
 //! Spring (stretch/compression) energy of the ring's bonds, the paper's eq. 2.
 
-use super::energy::EnergyTerm;
 use super::error::{MembraneError, positive};
 use super::ring::{bond, check_finite_forces, check_forces, check_positions, next};
+use super::term::{EnergyTerm, MembraneTerm};
 use crate::math::{Real, Vector};
 use serde::{Deserialize, Serialize};
 
@@ -87,5 +87,18 @@ impl EnergyTerm for SpringTerm {
         }
         check_finite_forces(forces)?;
         Ok(0.5 * self.k_s * self.kt * sum)
+    }
+}
+
+impl MembraneTerm for SpringTerm {
+    fn n_beads(&self) -> usize {
+        self.n
+    }
+
+    /// `4 k_s kT / l0^2`: each bond is a spring of stiffness `k_s kT / l0^2`, and the chain's
+    /// stiffest mode (neighbours moving apart, alternating) has four times that. Uses the
+    /// term's own `l0`, not `spacing`.
+    fn stiffness(&self, _spacing: Real) -> Real {
+        4.0 * self.k_s * self.kt / (self.l0 * self.l0)
     }
 }
