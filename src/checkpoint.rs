@@ -55,7 +55,22 @@ fn fnv1a64(bytes: &[u8]) -> u64 {
 }
 
 /// The checkpoint bytes of `sim`.
+///
+/// A cell with a user membrane term ([`crate::cells::CellConfig::with_term`]) cannot be
+/// stored yet (the term's code is not data): that is an [`Error::Checkpoint`] naming the cell and
+/// the term, rather than a file that would resume without it.
 pub fn to_bytes(sim: &Simulation) -> Result<Vec<u8>> {
+    for (c, cell) in sim.cells().iter().enumerate() {
+        if let Some(name) = cell.user_term_names().first() {
+            return Err(Error::Checkpoint {
+                path: String::new(),
+                reason: format!(
+                    "cell {c} has the user membrane term `{name}`; checkpoints cannot store user \
+                     terms yet (a resumed run would lose it), so this state is not saved"
+                ),
+            });
+        }
+    }
     let payload = serde_json::to_vec(sim).map_err(|e| Error::Checkpoint {
         path: String::new(),
         reason: format!("cannot serialise the state: {e} (non-finite values?)"),

@@ -36,7 +36,7 @@ use crate::dpd::kinetic_viscosity_2d;
 use crate::error::{Error, Result, require_positive};
 use crate::forcing::{BodyForce, InitialFlow};
 use crate::math::{Real, Vector};
-use crate::membrane::DeflationProtocol;
+use crate::membrane::{DeflationProtocol, MembraneTerm, UserTerm};
 use crate::particles::SpeciesId;
 use crate::simulation::{Simulation, SimulationBuilder};
 use crate::species::{InteractionMatrix, PairParams, Species, SpeciesTable};
@@ -82,6 +82,11 @@ pub struct ChannelCell {
     pub dt: Real,
     /// Noise seed.
     pub seed: u64,
+    /// User membrane terms added to the cell after the paper's three
+    /// ([`CellConfig::with_term`]; each built for `beads` beads). Not serialised: a channel with
+    /// user terms is built in Rust.
+    #[serde(skip)]
+    pub extra_terms: Vec<UserTerm>,
 }
 
 impl Default for ChannelCell {
@@ -105,6 +110,7 @@ impl Default for ChannelCell {
             substeps: Substeps::Auto,
             dt: 0.01,
             seed: 1,
+            extra_terms: Vec::new(),
         }
     }
 }
@@ -314,6 +320,13 @@ impl ShearCell {
 }
 
 impl ChannelCell {
+    /// The same scene with the user membrane term `term` added to its cell (see
+    /// [`extra_terms`](Self::extra_terms)).
+    pub fn with_term(mut self, term: std::sync::Arc<dyn MembraneTerm>) -> Self {
+        self.extra_terms.push(UserTerm(term));
+        self
+    }
+
     /// The y of the channel's centerline.
     pub fn centerline(&self) -> Real {
         self.wall_thickness + 0.5 * self.height
@@ -375,11 +388,12 @@ impl ChannelCell {
         let t = self.wall_thickness;
         let domain = Domain::channel(self.length, self.height + 2.0 * t)?;
         let centre = Vector::new(self.start_x, self.centerline() + self.offset);
-        let cell = CellConfig::new(shape, centre, s.membrane)
+        let mut cell = CellConfig::new(shape, centre, s.membrane)
             .rotated(self.orientation_rad)
             .with_cytosol(s.cytosol, self.density)
             .with_params(self.membrane)
             .with_substeps(self.substeps);
+        cell.extra_terms.extend(self.extra_terms.iter().cloned());
         let mut b = Simulation::builder()
             .domain(domain)
             .species(species)

@@ -1,8 +1,10 @@
 //! Red blood cells coupled to the DPD fluid (paper eq 6), with the cytosol kept inside.
 //!
 //! A cell is a ring of membrane beads, particles of a membrane species. They feel the fluids
-//! through the DPD pair forces of the interaction matrix and their own spring, area and bending
-//! forces ([`crate::membrane::MembraneModel`]); the sum drives them through eq 6.
+//! through the DPD pair forces of the interaction matrix and their own membrane forces: the
+//! paper's spring, area and bending terms and any user terms added with
+//! [`CellConfig::with_term`] ([`crate::membrane::MembraneModel`]); the sum drives them through
+//! eq 6.
 //!
 //! **Stiffness.** With the paper's moduli the bond modes oscillate at `omega_max` of about 290 per
 //! `t_DPD`, too fast for the fluid's `dt = 0.01` (`omega dt < 2` is needed for stability). The
@@ -22,12 +24,17 @@ pub mod geometry;
 pub mod observe;
 pub mod rotation;
 
+use std::sync::Arc;
+
 use serde::{Deserialize, Serialize};
 
 use crate::domain::Domain;
 use crate::error::{Error, Result, require_positive};
 use crate::math::{Real, Vector};
-use crate::membrane::{AreaTerm, BendingTerm, EnergyTerm, MembraneModel, SpringTerm, ring};
+use crate::membrane::{
+    AreaTerm, BendingTerm, EnergyTerm, MembraneModel, MembraneTerm, ModelTerm, SpringTerm,
+    UserTerm, ring,
+};
 use crate::particles::{ParticleId, SpeciesId};
 
 /// Membrane moduli in units of `kT` (paper: `k_s = 1000`, `k_a = 6000`, `k_b = 50`, `theta0 = 0`).
@@ -83,6 +90,10 @@ pub struct Cytosol {
 }
 
 /// A cell to place in the scene.
+///
+/// Serialisable with its built-in membrane parameters; user terms
+/// ([`extra_terms`](Self::extra_terms)) are skipped, so a scene with user terms is built in Rust,
+/// not from a scene file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CellConfig {
     /// Bead positions of the shape (r_c), counterclockwise, any origin; the deflation result or
@@ -105,6 +116,10 @@ pub struct CellConfig {
     pub reference_area: Option<Real>,
     /// Membrane sub-steps per fluid step.
     pub substeps: Substeps,
+    /// User membrane terms, evaluated after the built-in spring, area and bending terms, each
+    /// built for `shape.len()` beads. Not serialised (see the type's docs).
+    #[serde(skip)]
+    pub extra_terms: Vec<UserTerm>,
 }
 
 impl CellConfig {
@@ -121,6 +136,7 @@ impl CellConfig {
             rest_length: None,
             reference_area: None,
             substeps: Substeps::Auto,
+            extra_terms: Vec::new(),
         }
     }
 
@@ -149,6 +165,17 @@ impl CellConfig {
         self
     }
 
+    /// The same cell with the user membrane term `term` added after the terms it has. The term
+    /// must be built for `shape.len()` beads (building the scene fails with
+    /// [`MembraneError::TermBeadCount`](crate::membrane::MembraneError::TermBeadCount)
+    /// otherwise); its [`stiffness`](MembraneTerm::stiffness) joins the automatic sub-step count
+    /// and the time-step limit. Positions handed to it are the cell's beads in ring order,
+    /// unwrapped into one continuous chain, in the box frame (r_c).
+    pub fn with_term(mut self, term: Arc<dyn MembraneTerm>) -> Self {
+        self.extra_terms.push(UserTerm(term));
+        self
+    }
+
     /// Bead positions placed in the box frame (not wrapped).
     pub fn placed_beads(&self) -> Result<Vec<Vector>> {
         // `align` checks the ring (simple, counterclockwise), centres it on its area centroid and
@@ -161,8 +188,11 @@ impl CellConfig {
             .collect())
     }
 
-    /// The membrane model of this cell (eqs 1–4) at `kt`, with the full ring check off (the
-    /// stability guard runs it every few steps instead of every sub-step).
+    /// The membrane model of this cell (eqs 1–4) at `kt`, then the user terms, with the full
+    /// ring check off (the stability guard runs it every few steps instead of every sub-step).
+    /// A user term built for another bead count than the shape's is
+    /// [`MembraneError::TermBeadCount`](crate::membrane::MembraneError::TermBeadCount); a cell
+    /// with all moduli zero and no user term is an error too (no energy).
     pub fn model(&self, kt: Real) -> Result<MembraneModel> {
         let n = self.shape.len();
         let l0 = match self.rest_length {
@@ -186,7 +216,24 @@ impl CellConfig {
         let bending = (p.k_bending != 0.0)
             .then(|| BendingTerm::new(n, p.k_bending, p.theta0_rad, kt))
             .transpose()?;
-        let mut model = MembraneModel::new(spring, area, bending)?;
+        let terms = [
+            spring.map(ModelTerm::Spring),
+            area.map(ModelTerm::Area),
+            bending.map(ModelTerm::Bending),
+        ]
+        .into_iter()
+        .flatten()
+        .chain(self.extra_terms.iter().cloned().map(ModelTerm::User));
+        let mut model = MembraneModel::from_terms(terms.collect())?;
+        // The first term sets the model's bead count; hold every term to the shape's.
+        if let Some(t) = model.terms().iter().find(|t| t.as_term().n_beads() != n) {
+            return Err(crate::membrane::MembraneError::TermBeadCount {
+                term: t.as_term().name().to_string(),
+                expected: n,
+                got: t.as_term().n_beads(),
+            }
+            .into());
+        }
         model.check_simple = false;
         Ok(model)
     }
@@ -222,6 +269,14 @@ impl Cell {
     /// Sub-steps per fluid step.
     pub fn substeps(&self) -> u32 {
         self.substeps
+    }
+
+    /// Names of the cell's user membrane terms, in evaluation order.
+    pub fn user_term_names(&self) -> Vec<String> {
+        self.model
+            .user_terms()
+            .map(|t| t.name().to_string())
+            .collect()
     }
 
     /// The cytosol species, if the cell has cytosol.
