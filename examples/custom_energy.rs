@@ -1,8 +1,8 @@
 //! A user-defined membrane energy term, written outside the crate, checked with the crate's
-//! public gradient checker.
+//! public gradient checker, then run in the paper's channel.
 //!
 //! ```text
-//! cargo run --release --example custom_energy -- [--threads N] [--out DIR] [--json]
+//! cargo run --release --example custom_energy -- [--steps N] [--threads N] [--out DIR] [--json]
 //! ```
 //!
 //! Writes `gradient_checks.csv` (one row per term and configuration) and `gradient_checks.svg`
@@ -10,29 +10,53 @@
 //! error over ten times the rounding noise, whichever is smaller) under DIR (default
 //! `out/custom_energy/`).
 //!
-//! The term is a soft confinement between two flat walls at `y = +-h` (a slit, as the channel
-//! walls of a later simulation): `E = (k kT / 2) sum_k max(0, |y_k| - h)^2`. It is plugged into
-//! the same trait as the built-in spring, area and bending terms; a deliberately wrong variant
-//! (the factor 1/2 of the gradient forgotten) shows what the checker reports for a bug.
+//! The term is a soft confinement between two flat walls at `y = y_c +- h` (a slit):
+//! `E = (k kT / 2) sum_k max(0, |y_k - y_c| - h)^2`. It implements the same traits as the
+//! built-in spring, area and bending terms (`EnergyTerm` for the checker, `MembraneTerm` to run
+//! in a cell); a deliberately wrong variant (the factor 1/2 of the gradient forgotten) shows
+//! what the checker reports for a bug.
+//!
+//! The run: the paper's parachute scene (`ChannelCell`, 40 um channel, the 65 % cell standing
+//! across the flow) with the slit added to the cell as soft walls 1 um inside the channel walls
+//! (`y_c` the centerline, `h = H/2 - 1`), for `--steps` steps (default 2000, 20 ms). The JSON's
+//! `run` holds the steps, the barrier's leaks (particles found on the wrong side of the
+//! membrane; 0 expected), the relative area error `(A - A0) / A0` at the end, the sub-step count
+//! (the slit's stiffness `k kT` joins the automatic count) and how far the membrane reaches past
+//! the slit's walls at the start and the end (r_c).
 
 mod common;
+
+use std::sync::Arc;
 
 use common::{Args, Series, fail, svg_plot};
 use dpd_rbc::math::{Real, Vector};
 use dpd_rbc::membrane::{
-    DeflationProtocol, EnergyTerm, GradientCheckOptions, MembraneError, check_gradient, ring,
+    DeflationProtocol, EnergyTerm, GradientCheckOptions, MembraneError, MembraneTerm,
+    check_gradient, ring,
 };
+use dpd_rbc::scenes::ChannelCell;
 
-/// Soft slit confinement `E = (k kT / 2) sum_k max(0, |y_k| - h)^2` (kT), walls at `y = +-h`
-/// (r_c). Force `F_k = -k kT (|y_k| - h) sign(y_k) e_y` where a bead pokes through a wall.
+/// Soft slit confinement `E = (k kT / 2) sum_k max(0, |y_k - y_c| - h)^2` (kT), walls at
+/// `y = y_c +- h` (r_c). Force `F_k = -k kT (|y_k - y_c| - h) sign(y_k - y_c) e_y` where a bead
+/// pokes through a wall.
 #[derive(Debug, Clone)]
 struct Slit {
     n: usize,
     k: Real,
+    y_c: Real,
     h: Real,
     kt: Real,
     /// Deliberate bug for the demonstration: forces twice too large.
     buggy: bool,
+}
+
+impl Slit {
+    /// How far the ring reaches past the walls (r_c; negative when it is inside).
+    fn penetration(&self, pos: &[Vector]) -> Real {
+        pos.iter()
+            .map(|p| (p.y - self.y_c).abs() - self.h)
+            .fold(Real::NEG_INFINITY, Real::max)
+    }
 }
 
 impl EnergyTerm for Slit {
@@ -51,7 +75,7 @@ impl EnergyTerm for Slit {
         Ok(pos
             .iter()
             .map(|p| {
-                let d = (p.y.abs() - self.h).max(0.0);
+                let d = ((p.y - self.y_c).abs() - self.h).max(0.0);
                 0.5 * self.k * self.kt * d * d
             })
             .sum())
@@ -61,10 +85,21 @@ impl EnergyTerm for Slit {
         let e = self.energy(pos)?;
         let factor = if self.buggy { 2.0 } else { 1.0 };
         for (p, f) in pos.iter().zip(forces.iter_mut()) {
-            let d = (p.y.abs() - self.h).max(0.0);
-            f.y -= factor * self.k * self.kt * d * p.y.signum();
+            let d = ((p.y - self.y_c).abs() - self.h).max(0.0);
+            f.y -= factor * self.k * self.kt * d * (p.y - self.y_c).signum();
         }
         Ok(e)
+    }
+}
+
+impl MembraneTerm for Slit {
+    fn n_beads(&self) -> usize {
+        self.n
+    }
+
+    /// The Hessian is diagonal, `k kT` on the y coordinate of every bead past a wall.
+    fn stiffness(&self, _spacing: Real) -> Real {
+        self.k * self.kt
     }
 }
 
@@ -139,10 +174,47 @@ fn check(
     Ok(worst)
 }
 
-fn main() -> Result<(), MembraneError> {
+/// The outcome of the run in the channel.
+struct Run {
+    steps: u64,
+    substeps: u32,
+    leaks: u64,
+    area_error: Real,
+    penetration_start: Real,
+    penetration_end: Real,
+}
+
+/// Runs the paper's channel with `slit` (built for the scene's bead count, its `y_c` and `h`
+/// set here) on the cell for `steps` steps.
+fn run_channel(shape: Vec<Vector>, slit: &Slit, steps: u64) -> dpd_rbc::Result<Run> {
+    let scene = ChannelCell::default();
+    let slit = Slit {
+        y_c: scene.centerline(),
+        h: 0.5 * scene.height - 1.0,
+        ..slit.clone()
+    };
+    let scene = scene.with_term(Arc::new(slit.clone()));
+    let (builder, _) = scene.builder(shape)?;
+    let mut sim = builder.build()?;
+    let beads = |sim: &dpd_rbc::Simulation| sim.cell_beads(0).unwrap_or_default();
+    let penetration_start = slit.penetration(&beads(&sim));
+    sim.run(steps)?;
+    let snap = sim.cell_snapshot(0, scene.centerline())?;
+    Ok(Run {
+        steps,
+        substeps: sim.cells()[0].substeps(),
+        leaks: sim.barrier_stats().leaks,
+        area_error: snap.area_error,
+        penetration_start,
+        penetration_end: slit.penetration(&beads(&sim)),
+    })
+}
+
+fn main() -> dpd_rbc::Result<()> {
     let args = Args::parse(&["json"]);
     args.apply_threads();
     let json = args.flag("json");
+    let steps: u64 = args.get("steps", 2000);
     let out = args.out_dir("custom_energy");
     args.reject_unknown();
     let mut checks = Vec::new();
@@ -154,6 +226,7 @@ fn main() -> Result<(), MembraneError> {
     let slit = Slit {
         n,
         k: 500.0,
+        y_c: 0.0,
         h: 0.4 * cell.shape.width,
         kt: 1.0,
         buggy: false,
@@ -183,6 +256,12 @@ fn main() -> Result<(), MembraneError> {
         check(&mut checks, &model, label, pos, json)?;
     }
     let (passes, caught) = (ok < PASS_TOL, bad > 1e-2);
+
+    // The checked term in a running cell: the paper's channel, the same 80-bead shape.
+    if !json {
+        println!("-- the slit on the cell in the paper's channel, {steps} steps");
+    }
+    let run = run_channel(cell.positions.clone(), &slit, steps)?;
 
     let mut csv = String::new();
     for (k, c) in checks.iter().enumerate() {
@@ -245,12 +324,30 @@ fn main() -> Result<(), MembraneError> {
             .collect();
         println!(
             "{{\"beads\":{n},\"user_term_passes\":{passes},\"buggy_term_caught\":{caught},\
-             \"checks\":[{}],\"csv\":\"{}\",\"svg\":\"{}\"}}",
+             \"checks\":[{}],\"run\":{{\"steps\":{},\"leaks\":{},\"area_error\":{:e},\
+             \"substeps\":{},\"penetration_start\":{:e},\"penetration_end\":{:e}}},\
+             \"csv\":\"{}\",\"svg\":\"{}\"}}",
             rows.join(","),
+            run.steps,
+            run.leaks,
+            run.area_error,
+            run.substeps,
+            run.penetration_start,
+            run.penetration_end,
             csv_path.display(),
             svg_path.display()
         );
     } else {
+        println!(
+            "run: {} steps ({} sub-steps each), {} leaks, area error {:+.3e} at the end; \
+             membrane past the slit's walls by {:.3} r_c at the start, {:.3} r_c at the end",
+            run.steps,
+            run.substeps,
+            run.leaks,
+            run.area_error,
+            run.penetration_start,
+            run.penetration_end
+        );
         println!("user term passes: {passes}; buggy user term caught: {caught}");
         println!("wrote {} and {}", csv_path.display(), svg_path.display());
     }
