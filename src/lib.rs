@@ -41,6 +41,7 @@ pub mod membrane;
 pub mod neighbors;
 pub mod observe;
 pub mod output;
+pub mod pairs;
 pub mod parallel;
 pub mod particles;
 pub mod scene;

@@ -19,7 +19,7 @@ use crate::particles::{Particles, Scratch};
 /// One neighbour cell of a cell, with the shift that maps its particles to the image adjacent
 /// to the home cell: the separation is `r_i - (r_j + shift)`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct StencilEntry {
+pub(crate) struct StencilEntry {
     /// Index of the neighbour cell.
     pub cell: u32,
     /// Periodic image shift added to the neighbour's positions.
@@ -39,7 +39,7 @@ pub struct CellGrid {
 
 /// The neighbour cells of one cell (at most nine), as a slice.
 #[derive(Debug, Clone, Copy)]
-pub struct Stencil {
+pub(crate) struct Stencil {
     entries: [StencilEntry; 9],
     len: usize,
 }
@@ -139,7 +139,7 @@ impl CellGrid {
     /// the two cells' half stencils (an entry's mirror, offset `-(dx, dy)`, is the other cell's
     /// entry with the negated shift).
     #[inline]
-    pub fn half_stencil(&self, c: usize) -> Stencil {
+    pub(crate) fn half_stencil(&self, c: usize) -> Stencil {
         let (cx, cy) = (c % self.nx, c / self.nx);
         if cx >= 1 && cx + 1 < self.nx && cy + 1 < self.ny {
             // Inside the grid: no wrap and no repeated cell, the entries `stencil_of` gives.
@@ -155,6 +155,12 @@ impl CellGrid {
         self.stencil_of(c, &[(1, 0), (-1, 1), (0, 1), (1, 1)])
     }
 
+    /// Side of a cell along x and y (`>=` the `min_side` the grid was built with, up to
+    /// rounding).
+    pub fn cell_side(&self) -> Vector {
+        Vector::new(self.size.x / self.nx as Real, self.size.y / self.ny as Real)
+    }
+
     /// `true` if the row above the top row is row 0 (periodic in y with more than one row).
     pub fn wraps_y(&self) -> bool {
         self.periodic[1] && self.ny > 1
@@ -162,7 +168,7 @@ impl CellGrid {
 
     /// The stencil of cell `c` (itself included), row by row from below, left to right.
     #[inline]
-    pub fn stencil(&self, c: usize) -> Stencil {
+    pub(crate) fn stencil(&self, c: usize) -> Stencil {
         self.stencil_of(
             c,
             &[
@@ -514,8 +520,10 @@ impl CellList {
     }
 
     /// Calls `f(i, j, r_i - r_j)` once for every unordered pair `i < j` (storage indices) closer
-    /// than `cutoff <= ` the cell side. The list must be sorted for the current positions.
-    pub fn for_each_pair(
+    /// than `cutoff <= ` the cell side, through the full stencil. The list must be sorted for
+    /// the current positions. The reference search of [`cell_list_pairs`]; the force and
+    /// observable passes use the half-stencil traversal of `crate::pairs`.
+    fn for_each_pair(
         &self,
         positions: &[Vector],
         cutoff: Real,

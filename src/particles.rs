@@ -20,7 +20,7 @@ impl std::fmt::Display for ParticleId {
     }
 }
 
-/// Index of a species in the [`SpeciesTable`](crate::species::SpeciesTable).
+/// Index of a species in the [`SpeciesTable`](crate::prelude::SpeciesTable).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 pub struct SpeciesId(pub u16);
 

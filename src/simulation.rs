@@ -28,7 +28,7 @@ use crate::cells::barrier::{self, BarrierInput, BarrierStats};
 use crate::cells::{Cell, CellConfig, SubstepInput};
 use crate::domain::Domain;
 use crate::dpd::noise::{Seed, StepNoise};
-use crate::dpd::{DpdPairForces, PairInput, PairSums};
+use crate::dpd::{DpdPairForces, Kernel, PairSums};
 use crate::effects::{Effect, Stage, Timings, WorkCounters};
 use crate::error::{Error, Result, require_non_negative, require_positive};
 use crate::forcing::{BodyForce, InitialFlow};
@@ -36,7 +36,8 @@ use crate::guard::{self, GoodState, StabilityReport};
 use crate::integrator::{self, VelocityVerlet};
 use crate::math::{Real, Vector};
 use crate::neighbors::{CellGrid, CellList};
-use crate::observe::{ShearStressProfile, WallShearStress};
+use crate::observe::{ShearStressProfile, StressInput, WallShearStress};
+use crate::pairs::PairInput;
 use crate::particles::{ParticleId, Particles, SpeciesId};
 use crate::species::{InteractionMatrix, SpeciesTable};
 
@@ -79,7 +80,7 @@ pub struct SimulationBuilder {
 }
 
 /// Most cells the pair search may use (4 bytes each, and cell indices fit an `i32`).
-pub const MAX_CELLS: usize = 1 << 28;
+pub(crate) const MAX_CELLS: usize = 1 << 28;
 
 impl Default for SimulationBuilder {
     fn default() -> Self {
@@ -1028,13 +1029,9 @@ impl Simulation {
             inv_sqrt_dt: 1.0 / self.integrator.dt.sqrt(),
             virial: self.track_virial,
         };
-        let sums = crate::parallel::pair_forces(
-            &self.dpd,
-            &input,
-            &self.cell_list,
-            &mut p.force,
-            crate::parallel::Kernel::Full,
-        );
+        let sums = self
+            .dpd
+            .pair_forces(&input, &self.cell_list, &mut p.force, Kernel::Full);
         self.counters.pair_evaluations += sums.pair_evaluations;
         self.counters.noise_draws += sums.noise_draws;
         self.pair_sums = sums;
@@ -1403,13 +1400,6 @@ impl Simulation {
     /// periodic in y the pair lines are wrapped.
     pub fn sample_shear_stress(&self, profile: &mut ShearStressProfile) {
         let p = &self.particles;
-        for k in 0..p.len() {
-            let im = self.inv_mass[p.species[k].index()];
-            if im != 0.0 {
-                let v = p.velocity[k];
-                profile.add_kinetic(p.position[k].y, v.x * v.y / im);
-            }
-        }
         // The dissipative force must see the velocities the step's forces saw: the prediction
         // `v~`, or for lambda = 1/2 the half-kicked `v - dt/2 f/m`. The fully kicked velocities
         // already carry half of that friction, and its phase per step is O(1) at gamma = 45.
@@ -1424,36 +1414,15 @@ impl Simulation {
         } else {
             p.predicted_velocity.clone()
         };
-        let periodic_y = self.domain.periodic_axes()[1];
-        let ly = self.domain.size().y;
-        let inv_rc = 1.0 / self.dpd.cutoff();
-        self.cell_list
-            .for_each_pair(&p.position, self.dpd.cutoff(), |i, j, d| {
-                if d == Vector::ZERO {
-                    return;
-                }
-                let k = self.dpd.coefficients(p.species[i], p.species[j]);
-                let f =
-                    crate::dpd::conservative_dissipative_force(&k, d, inv_rc, used[i] - used[j]);
-                let value = d.y * f.x;
-                let (ya, yb) = (p.position[i].y, p.position[i].y - d.y);
-                if periodic_y && !(0.0..ly).contains(&yb) {
-                    // Split the line where it leaves the box and wrap the outer piece.
-                    let len = d.y.abs();
-                    let (inner, outer) = if yb < 0.0 {
-                        (0.0, yb + ly)
-                    } else {
-                        (ly, yb - ly)
-                    };
-                    let edge = if yb < 0.0 { ly } else { 0.0 };
-                    let f_in = (ya - inner).abs() / len;
-                    profile.add_pair(ya, inner, value * f_in);
-                    profile.add_pair(outer, edge, value * (1.0 - f_in));
-                } else {
-                    profile.add_pair(ya, yb, value);
-                }
-            });
-        profile.finish_sample();
+        let input = StressInput {
+            particles: p,
+            inv_mass: &self.inv_mass,
+            used_velocity: &used,
+            cell_list: &self.cell_list,
+            dpd: &self.dpd,
+            domain: &self.domain,
+        };
+        crate::observe::sample_shear_stress(profile, &input);
     }
 
     /// Mobile particles currently outside the fluid region `[t, Ly - t)` of a walled channel
@@ -1617,14 +1586,14 @@ impl Simulation {
             virial: true,
         };
         let mut scratch = vec![Vector::ZERO; p.len()];
-        crate::parallel::pair_forces(
-            &self.dpd,
-            &input,
-            &self.cell_list,
-            &mut scratch,
-            crate::parallel::Kernel::ConservativeOnly,
-        )
-        .virial_conservative
+        self.dpd
+            .pair_forces(
+                &input,
+                &self.cell_list,
+                &mut scratch,
+                Kernel::ConservativeOnly,
+            )
+            .virial_conservative
     }
 
     /// Per species index, `true` if frozen (the pair loop skips pairs of two frozen particles).

@@ -15,12 +15,13 @@
 //! [`noise::StepNoise`]. Coincident particles (`r = 0`) have no direction and exert no force on
 //! each other; a pair at exactly `r = r_c` has `w = 0`.
 //!
-//! The simulation's loop ([`DpdPairForces::accumulate_half`], driven by `parallel`) meets each
-//! pair once through a half stencil and adds `+F` to `i` and exactly `-F` to `j`, so momentum
-//! is conserved pair by pair; blocks run in phases that never write the same particle, which
-//! keeps the result independent of the thread count. [`DpdPairForces::accumulate`] is the full
-//! traversal (each pair from both sides, each particle sums its own force), kept as the
-//! reference the half traversal is tested against.
+//! The kernel is one block kernel of the shared half-stencil traversal ([`crate::pairs`]),
+//! which meets each pair once and adds `+F` to `i` and exactly `-F` to `j`, so momentum is
+//! conserved pair by pair; its blocks run in phases that never write the same particle, which
+//! keeps the result independent of the thread count. The per-cell loop is the kernel's own
+//! (fused and vectorised, one monomorphised copy per combination of terms); a full traversal
+//! (each pair from both sides, each particle sums its own force) is kept in the tests as the
+//! reference the half traversal is checked against.
 
 pub mod noise;
 
@@ -28,9 +29,13 @@ use serde::{Deserialize, Serialize};
 
 use crate::math::{Real, Vector};
 use crate::neighbors::CellList;
-use crate::particles::{ParticleId, SpeciesId};
+use crate::pairs::PairInput;
+use crate::pairs::traversal::{self, BlockKernel, CellWork, HalfOut, Write};
+use crate::particles::SpeciesId;
 use crate::species::{PairCoefficients, PairTable};
-use noise::StepNoise;
+
+#[cfg(test)]
+mod tests;
 
 /// Which DPD terms a scene holds. A term is absent when no species pair can produce it:
 /// conservative when every `a_ij = 0`, dissipative when every `gamma_ij = 0`, random when
@@ -55,31 +60,10 @@ pub struct DpdPairForces {
     uniform: Option<PairCoefficients>,
 }
 
-/// Inputs of one pair-force evaluation (storage order of the sorted particles).
-#[derive(Debug, Clone, Copy)]
-pub struct PairInput<'a> {
-    /// Positions (`r_c`).
-    pub position: &'a [Vector],
-    /// Velocities used by the dissipative force (the integrator's prediction).
-    pub velocity: &'a [Vector],
-    /// Stable ids (noise keys).
-    pub id: &'a [ParticleId],
-    /// Species (coefficient lookup).
-    pub species: &'a [SpeciesId],
-    /// Per species index, `true` if the species is frozen (walls): pairs of two frozen
-    /// particles are skipped by the half traversal, since neither moves. Empty: none frozen.
-    pub frozen: &'a [bool],
-    /// The noise stream of the step being computed.
-    pub noise: StepNoise,
-    /// `dt^(-1/2)` of the random force.
-    pub inv_sqrt_dt: Real,
-    /// Whether to sum the virials ([`PairSums`]); without them the half traversal skips two
-    /// products, two stores and two sums per pair (about a tenth of its time).
-    pub virial: bool,
-}
-
 /// Sums over one evaluation, for the virial pressure and the work counters. The virials are
-/// summed only when the evaluation asked for them ([`PairInput::virial`]), zero otherwise.
+/// summed only when the evaluation asked for them (the step sums them with
+/// `SimulationBuilder::track_virial`; the on-demand pressure pass always does), zero
+/// otherwise.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct PairSums {
     /// `sum_{i<j} r_ij . F^C_ij` (`kT`).
@@ -98,6 +82,40 @@ impl std::ops::AddAssign for PairSums {
         self.virial_total += o.virial_total;
         self.pair_evaluations += o.pair_evaluations;
         self.noise_draws += o.noise_draws;
+    }
+}
+
+/// Which DPD terms a pair pass evaluates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Kernel {
+    /// Every term the scene holds (the step's forces).
+    Full,
+    /// The conservative force alone (its virial on demand).
+    ConservativeOnly,
+}
+
+/// The DPD kernel as a block kernel of the half traversal.
+struct HalfKernel<'a> {
+    dpd: &'a DpdPairForces,
+    kernel: Kernel,
+}
+
+impl BlockKernel for HalfKernel<'_> {
+    type Sums = PairSums;
+
+    fn block(
+        &self,
+        input: &PairInput<'_>,
+        list: &CellList,
+        cells: std::ops::Range<usize>,
+        out: &mut HalfOut<'_>,
+    ) -> PairSums {
+        match self.kernel {
+            Kernel::Full => self.dpd.accumulate_half(input, list, cells, out),
+            Kernel::ConservativeOnly => self
+                .dpd
+                .accumulate_half_conservative(input, list, cells, out),
+        }
     }
 }
 
@@ -139,32 +157,25 @@ impl DpdPairForces {
         self.table.get(i, j)
     }
 
-    /// Adds the DPD force on every particle of the cells `cells` to `out` (indexed from the
-    /// first particle of `cells.start`), and returns the sums of this block.
-    pub fn accumulate(
+    /// Overwrites `force` (one entry per particle, storage order) with the DPD pair forces of
+    /// `kernel`'s terms, through the half traversal (each pair once, `+F` to `i`, `-F` to `j`;
+    /// bit-identical for any thread count), and returns the sums.
+    pub(crate) fn pair_forces(
         &self,
         input: &PairInput<'_>,
         list: &CellList,
-        cells: std::ops::Range<usize>,
-        out: &mut [Vector],
+        force: &mut [Vector],
+        kernel: Kernel,
     ) -> PairSums {
-        let t = self.terms;
-        // One monomorphised loop per combination of terms: an absent term costs nothing.
-        match (t.conservative, t.dissipative, t.random) {
-            (true, true, true) => self.block::<true, true, true>(input, list, cells, out),
-            (true, true, false) => self.block::<true, true, false>(input, list, cells, out),
-            (true, false, _) => self.block::<true, false, false>(input, list, cells, out),
-            (false, true, true) => self.block::<false, true, true>(input, list, cells, out),
-            (false, true, false) => self.block::<false, true, false>(input, list, cells, out),
-            (false, false, _) => self.block::<false, false, false>(input, list, cells, out),
-        }
+        let k = HalfKernel { dpd: self, kernel };
+        traversal::run(&k, input, list, force, Write::Overwrite)
     }
 
     /// Adds the DPD force of every pair met from the cells `cells` through the half stencil
     /// (home-cell pairs `j > i`, then the half stencil) to both particles of the pair: `+F` to
     /// `i`, `-F` (exactly) to `j`. Every index written must be covered by `out`. Returns the
     /// sums of this block.
-    pub fn accumulate_half(
+    pub(crate) fn accumulate_half(
         &self,
         input: &PairInput<'_>,
         list: &CellList,
@@ -228,66 +239,23 @@ impl DpdPairForces {
         cells: std::ops::Range<usize>,
         out: &mut HalfOut<'_>,
     ) -> PairSums {
-        let grid = list.grid();
         let mut sums = PairSums::default();
         let mut pairs = 0u64;
         // The scratch is kept per thread between blocks and steps (no allocation per row).
         let mut near = NEAR.take();
-        let mut ranges: Vec<(usize, usize, Vector)> = Vec::with_capacity(5);
-        let any_frozen = input.frozen.contains(&true);
-        let all_frozen = |r: &std::ops::Range<usize>| {
-            any_frozen
-                && input.species[r.clone()]
-                    .iter()
-                    .all(|s| input.frozen.get(s.index()) == Some(&true))
-        };
-        for c in cells {
-            let home = list.cell_range(c);
-            if home.is_empty() {
-                continue;
-            }
-            // The home cell, then the half stencil, as index ranges merged where adjacent in
-            // memory with the same shift. The first range starts at the home cell; each
-            // particle `i` reads it from `i + 1` on. A cell of frozen particles (inside a
-            // wall) skips itself and its frozen neighbours: forces between frozen particles
-            // move nothing.
-            let home_frozen = all_frozen(&home);
-            ranges.clear();
-            let mut candidates = 0;
-            if !home_frozen {
-                candidates = home.len();
-                ranges.push((home.start, home.end, Vector::ZERO));
-            }
-            for e in grid.half_stencil(c) {
-                let r = list.cell_range(e.cell as usize);
-                if home_frozen && all_frozen(&r) {
-                    continue;
-                }
-                candidates += r.len();
-                match ranges.last_mut() {
-                    Some(last) if last.1 == r.start && last.2 == e.shift => last.1 = r.end,
-                    _ => ranges.push((r.start, r.end, e.shift)),
-                }
-            }
-            if ranges.is_empty() {
-                continue;
-            }
-            near.reserve(candidates);
+        traversal::each_cell(list, cells, input.species, input.frozen, |cell| {
+            near.reserve(cell.candidates);
             // The scene's coefficients if uniform; otherwise, when every candidate of this
             // cell has the home cell's first species, that species' own (the same values a
             // per-pair lookup would give, without the lookup).
+            let home = cell.home.clone();
             let k = self.uniform.or_else(|| {
                 debug_assert!(MIXED);
                 let s0 = input.species[home.start];
                 let same = |lo: usize, hi: usize| input.species[lo..hi].iter().all(|&s| s == s0);
-                (same(home.start, home.end) && ranges.iter().all(|&(lo, hi, _)| same(lo, hi)))
+                (same(home.start, home.end) && cell.ranges.iter().all(|&(lo, hi, _)| same(lo, hi)))
                     .then(|| self.table.get(s0, s0))
             });
-            let cell = CellWork {
-                home,
-                home_pairs: !home_frozen,
-                ranges: &ranges,
-            };
             pairs += match k {
                 Some(k) => {
                     self.cell_half::<C, D, R, true, V>(input, cell, &mut near, out, k, &mut sums)
@@ -304,7 +272,7 @@ impl DpdPairForces {
                     )
                 }
             };
-        }
+        });
         NEAR.set(near);
         // Counted from both sides, as the full traversal does.
         sums.pair_evaluations = 2 * pairs;
@@ -344,6 +312,7 @@ impl DpdPairForces {
             home,
             home_pairs,
             ranges,
+            ..
         } = cell;
         let mut pairs = 0u64;
         for i in home {
@@ -454,93 +423,6 @@ impl DpdPairForces {
         }
         pairs
     }
-
-    fn block<const C: bool, const D: bool, const R: bool>(
-        &self,
-        input: &PairInput<'_>,
-        list: &CellList,
-        cells: std::ops::Range<usize>,
-        out: &mut [Vector],
-    ) -> PairSums {
-        let rc2 = self.cutoff * self.cutoff;
-        let inv_rc = 1.0 / self.cutoff;
-        let grid = list.grid();
-        let base = list.cell_range(cells.start).start;
-        let position = input.position;
-        let velocity = input.velocity;
-        let mut sums = PairSums::default();
-        let mut evaluations = 0u64;
-        let mut near = Near::default();
-        let mut ranges: Vec<(usize, usize, Vector)> = Vec::with_capacity(9);
-        for c in cells {
-            // The neighbour cells of `c` as index ranges, hoisted out of the particle loop.
-            // Consecutive stencil entries that are adjacent in memory with the same shift are
-            // merged: the same particles in the same order, so the sums are unchanged.
-            ranges.clear();
-            let mut candidates = 0;
-            for e in grid.stencil(c) {
-                let r = list.cell_range(e.cell as usize);
-                candidates += r.len();
-                match ranges.last_mut() {
-                    Some(last) if last.1 == r.start && last.2 == e.shift => last.1 = r.end,
-                    _ => ranges.push((r.start, r.end, e.shift)),
-                }
-            }
-            near.reserve(candidates);
-            for i in list.cell_range(c) {
-                let pi = position[i];
-                let vi = velocity[i];
-                let si = input.species[i];
-                let idi = input.id[i].0;
-                // Pass 1, branch-free: keep the partners within the cutoff, in visiting order.
-                // r2 == 0 is the particle itself (or a coincident one: no direction).
-                let mut n = 0;
-                for &(lo, hi, shift) in &ranges {
-                    for (j, &pj) in position.iter().enumerate().take(hi).skip(lo) {
-                        let dr = (pi - pj) - shift;
-                        let r2 = dr.length_squared();
-                        near.j[n] = j as u32;
-                        near.dr[n] = dr;
-                        near.r2[n] = r2;
-                        n += !(r2 >= rc2 || r2 == 0.0) as usize;
-                    }
-                }
-                evaluations += n as u64;
-                // Pass 2: the forces of the kept pairs.
-                let mut fi = Vector::ZERO;
-                let mut wc = 0.0;
-                let mut wt = 0.0;
-                for m in 0..n {
-                    let j = near.j[m] as usize;
-                    let dr = near.dr[m];
-                    let r2 = near.r2[m];
-                    let k = match self.uniform {
-                        Some(k) => k,
-                        None => self.table.get(si, input.species[j]),
-                    };
-                    let (r, inv_r, fc, s) = pair_scalar::<C, D, R>(
-                        &k,
-                        r2,
-                        inv_rc,
-                        || dr.dot(vi - velocity[j]),
-                        || input.noise.zeta(idi, input.id[j].0),
-                        input.inv_sqrt_dt,
-                    );
-                    fi += dr * (s * inv_r);
-                    wc += fc * r;
-                    wt += s * r;
-                }
-                out[i - base] += fi;
-                sums.virial_conservative += 0.5 * wc;
-                sums.virial_total += 0.5 * wt;
-            }
-        }
-        sums.pair_evaluations = evaluations;
-        if R {
-            sums.noise_draws = evaluations;
-        }
-        sums
-    }
 }
 
 /// The conservative and dissipative force of eqs 7–8 on `i` from `j` (no random term), for
@@ -609,17 +491,6 @@ pub fn kinetic_viscosity_2d(kt: Real, gamma: Real, density: Real, cutoff: Real) 
         + std::f64::consts::PI * gamma * density * density * cutoff.powi(4) / 480.0
 }
 
-/// One cell of the half traversal: its particles and its candidate ranges
-/// `(first, end, shift)`.
-#[derive(Clone)]
-struct CellWork<'a> {
-    home: std::ops::Range<usize>,
-    /// `false` when the home cell's own pairs are skipped (all frozen); the first range is
-    /// then a neighbour's, read whole.
-    home_pairs: bool,
-    ranges: &'a [(usize, usize, Vector)],
-}
-
 thread_local! {
     /// Each thread's [`Near`] scratch of the half traversal, reused between blocks.
     static NEAR: std::cell::Cell<Near> = std::cell::Cell::new(Near::default());
@@ -663,32 +534,6 @@ impl Near {
             ] {
                 v.resize(len, 0.0);
             }
-        }
-    }
-}
-
-/// The force slices one half-traversal block writes: `a` holds global indices
-/// `a_base..a_base + a.len()`, `b` (possibly empty) `b_base..`.
-#[derive(Debug)]
-pub struct HalfOut<'a> {
-    /// First slice (the block's own rows and, unless it wraps, the row above).
-    pub a: &'a mut [Vector],
-    /// Global index of `a[0]`.
-    pub a_base: usize,
-    /// Second slice (the wrapped row above; empty otherwise).
-    pub b: &'a mut [Vector],
-    /// Global index of `b[0]`.
-    pub b_base: usize,
-}
-
-impl HalfOut<'_> {
-    #[inline(always)]
-    fn at(&mut self, k: usize) -> &mut Vector {
-        let o = k.wrapping_sub(self.a_base);
-        if o < self.a.len() {
-            &mut self.a[o]
-        } else {
-            &mut self.b[k - self.b_base]
         }
     }
 }

@@ -15,3 +15,4 @@ pub use channel::{ChannelProfile, LineFit, ParabolaFit, ProfileBin};
 pub use rdf::RadialDistribution;
 pub use stats::BlockAverage;
 pub use stress::{ShearStressProfile, StressBin, WallShearStress};
+pub(crate) use stress::{StressInput, sample_shear_stress};

@@ -6,6 +6,7 @@
 use crate::domain::Domain;
 use crate::math::{Real, Vector};
 use crate::neighbors::{CellGrid, CellList};
+use crate::pairs::traversal::visit_pairs;
 use crate::particles::Particles;
 
 /// Histogram of pair distances up to `r_max`.
@@ -54,13 +55,17 @@ impl RadialDistribution {
         let nb = self.bins.len();
         let scale = nb as Real / self.r_max;
         let bins = &mut self.bins;
-        self.cells
-            .for_each_pair(&self.scratch.position, self.r_max, |_, _, d: Vector| {
+        visit_pairs(
+            &self.cells,
+            &self.scratch.position,
+            self.r_max,
+            |_, _, d: Vector| {
                 let b = (d.length() * scale) as usize;
                 if b < nb {
                     bins[b] += 1;
                 }
-            });
+            },
+        );
         self.samples += 1;
         self.particles += particles.len() as u64;
     }

@@ -22,8 +22,13 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::domain::Domain;
+use crate::dpd::{DpdPairForces, conservative_dissipative_force};
 use crate::error::{Error, Result, require_positive};
 use crate::math::{Real, Vector};
+use crate::neighbors::CellList;
+use crate::pairs::traversal::visit_pairs;
+use crate::particles::Particles;
 
 /// One bin of a [`ShearStressProfile`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -148,6 +153,28 @@ impl ShearStressProfile {
         }
     }
 
+    /// [`add_pair`](Self::add_pair) of the line from `y_i` to `y_i - d_y`; with `wrap =
+    /// Some(L_y)` (periodic in y) a line leaving `[0, L_y)` is split where it leaves and the
+    /// outer piece wrapped.
+    fn add_pair_line(&mut self, ya: Real, dy: Real, value: Real, wrap: Option<Real>) {
+        let yb = ya - dy;
+        match wrap {
+            Some(ly) if !(0.0..ly).contains(&yb) => {
+                let len = dy.abs();
+                let (inner, outer) = if yb < 0.0 {
+                    (0.0, yb + ly)
+                } else {
+                    (ly, yb - ly)
+                };
+                let edge = if yb < 0.0 { ly } else { 0.0 };
+                let f_in = (ya - inner).abs() / len;
+                self.add_pair(ya, inner, value * f_in);
+                self.add_pair(outer, edge, value * (1.0 - f_in));
+            }
+            _ => self.add_pair(ya, yb, value),
+        }
+    }
+
     pub(crate) fn finish_sample(&mut self) {
         self.samples += 1;
     }
@@ -156,6 +183,55 @@ impl ShearStressProfile {
         let b = (y - self.y_min) / self.bin_width;
         (b >= 0.0 && b < self.kinetic.len() as Real).then_some(b as usize)
     }
+}
+
+/// What one sample of the shear stress reads.
+pub(crate) struct StressInput<'a> {
+    /// The particles, sorted by cell for `cell_list`.
+    pub particles: &'a Particles,
+    /// Inverse mass per species index (0: frozen; frozen particles have no kinetic term).
+    pub inv_mass: &'a [Real],
+    /// Per particle, the velocity the step's DPD forces saw (`r_c / t_DPD`).
+    pub used_velocity: &'a [Vector],
+    /// The cell list the particles are sorted for (cell side at least the DPD cutoff).
+    pub cell_list: &'a CellList,
+    /// The DPD coefficients and cutoff.
+    pub dpd: &'a DpdPairForces,
+    /// The box (periodicity and height in y).
+    pub domain: &'a Domain,
+}
+
+/// Adds one snapshot to `profile`: the kinetic term `m v_x v_y` of every mobile particle and
+/// the Irving–Kirkwood pair term `x_ij,y F_ij,x` of every pair within `r_c`, with `F_ij` the
+/// conservative + dissipative DPD force (eqs 7–8) at the used velocities (all species, walls
+/// included). In a box periodic in y the pair lines are wrapped.
+pub(crate) fn sample_shear_stress(profile: &mut ShearStressProfile, input: &StressInput<'_>) {
+    let p = input.particles;
+    for k in 0..p.len() {
+        let im = input.inv_mass[p.species[k].index()];
+        if im != 0.0 {
+            let v = p.velocity[k];
+            profile.add_kinetic(p.position[k].y, v.x * v.y / im);
+        }
+    }
+    let dpd = input.dpd;
+    let used = input.used_velocity;
+    let periodic_y = input.domain.periodic_axes()[1];
+    let ly = input.domain.size().y;
+    let inv_rc = 1.0 / dpd.cutoff();
+    visit_pairs(input.cell_list, &p.position, dpd.cutoff(), |i, j, d| {
+        if d == Vector::ZERO {
+            return;
+        }
+        // From the lower storage index: the endpoints' rounding then does not depend on which
+        // side the traversal met the pair from (`-d` from the other side is exact).
+        let (i, j, d) = if i < j { (i, j, d) } else { (j, i, -d) };
+        let k = dpd.coefficients(p.species[i], p.species[j]);
+        let f = conservative_dissipative_force(&k, d, inv_rc, used[i] - used[j]);
+        let wrap = periodic_y.then_some(ly);
+        profile.add_pair_line(p.position[i].y, d.y, d.y * f.x, wrap);
+    });
+    profile.finish_sample();
 }
 
 /// The tangential drag of the fluid on each wall, averaged over samples taken by
@@ -220,6 +296,88 @@ impl WallShearStress {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::neighbors::CellGrid;
+    use crate::particles::{ParticleId, SpeciesId};
+    use crate::species::{InteractionMatrix, PairParams, Species, SpeciesTable};
+    use approx::assert_relative_eq;
+
+    /// The sampler's pair term equals the O(N^2) Irving–Kirkwood sum over minimum-image pairs
+    /// (lower index first), up to summation order, with and without the periodic wrap in y;
+    /// the kinetic term skips the frozen species.
+    #[test]
+    fn pair_term_equals_the_brute_force_sum() {
+        let mut species = SpeciesTable::new();
+        let a = species.add(Species::new("a"));
+        let b = species.add(Species::new("b"));
+        let table = InteractionMatrix::new()
+            .with(a, a, PairParams::new(25.0, 45.0))
+            .with(a, b, PairParams::new(40.0, 10.0))
+            .with(b, b, PairParams::new(15.0, 4.5))
+            .resolve(&species, 1.0)
+            .unwrap();
+        let dpd = DpdPairForces::new(table, 1.0, 1.0);
+        let mut state = 0x0bad_5eedu64;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for periodic in [[true, true], [true, false], [false, true]] {
+            let domain = Domain::new(6.3, 5.4, periodic).unwrap();
+            let mut p = Particles::default();
+            for k in 0..200u32 {
+                let r = Vector::new(next() * 6.3, next() * 5.4);
+                let v = Vector::new(next() - 0.5, next() - 0.5);
+                p.push(ParticleId(k), SpeciesId((k % 2) as u16), r, v);
+            }
+            let mut list = CellList::new(CellGrid::new(&domain, 1.0));
+            list.sort(&mut p);
+            let used: Vec<Vector> = p.velocity.iter().map(|v| *v * 1.5).collect();
+            let inv_mass = [1.0, 0.0];
+            let new = || ShearStressProfile::new(0.0, 5.4, 6.3, 2.0).unwrap();
+            let mut got = new();
+            let input = StressInput {
+                particles: &p,
+                inv_mass: &inv_mass,
+                used_velocity: &used,
+                cell_list: &list,
+                dpd: &dpd,
+                domain: &domain,
+            };
+            sample_shear_stress(&mut got, &input);
+            let mut want = new();
+            let mut kinetic = new();
+            for k in 0..p.len() {
+                if p.species[k] == a {
+                    let v = p.velocity[k];
+                    kinetic.add_kinetic(p.position[k].y, v.x * v.y);
+                }
+            }
+            let wrap = periodic[1].then_some(5.4);
+            let mut scale = 0.0;
+            for i in 0..p.len() {
+                for j in i + 1..p.len() {
+                    let d = domain.minimum_image(p.position[i] - p.position[j]);
+                    if d.length_squared() >= 1.0 || d == Vector::ZERO {
+                        continue;
+                    }
+                    let k = dpd.coefficients(p.species[i], p.species[j]);
+                    let f = conservative_dissipative_force(&k, d, 1.0, used[i] - used[j]);
+                    want.add_pair_line(p.position[i].y, d.y, d.y * f.x, wrap);
+                    scale += (d.y * f.x).abs();
+                }
+            }
+            assert!(scale > 0.0);
+            assert_eq!(got.kinetic, kinetic.kinetic, "{periodic:?}");
+            // The same terms, bit for bit, added in another order: a few ulps of the sum of
+            // their magnitudes.
+            for (g, w) in got.configurational.iter().zip(&want.configurational) {
+                assert_relative_eq!(*g, *w, epsilon = 1e-13 * scale);
+            }
+            assert_eq!(got.samples(), 1);
+        }
+    }
 
     #[test]
     fn pair_terms_are_spread_by_the_length_in_each_bin() {
