@@ -29,7 +29,10 @@ const BOX: (f64, f64) = (28.0, 16.0);
 /// Diameters of a bead ring along x (axial) and y (transverse), `r_c`.
 fn diameters(beads: &[Vector]) -> (f64, f64) {
     let (lo, hi) = beads.iter().fold(
-        (Vector::splat(f64::INFINITY), Vector::splat(f64::NEG_INFINITY)),
+        (
+            Vector::splat(f64::INFINITY),
+            Vector::splat(f64::NEG_INFINITY),
+        ),
         |(lo, hi), b| (lo.min(*b), hi.max(*b)),
     );
     (hi.x - lo.x, hi.y - lo.y)
@@ -40,7 +43,11 @@ fn main() {
     let forces: Vec<f64> = args
         .get::<String>("forces", "0,25,50,100,200,400".into())
         .split(',')
-        .map(|f| f.trim().parse().unwrap_or_else(|_| fail(format!("--forces: `{f}` is not a number"))))
+        .map(|f| {
+            f.trim()
+                .parse()
+                .unwrap_or_else(|_| fail(format!("--forces: `{f}` is not a number")))
+        })
         .collect();
     let group: usize = args.get("group", 4);
     let equilibrate: u64 = args.get("equilibrate", 1500);
@@ -127,7 +134,11 @@ fn main() {
     }
     std::fs::write(out.join("stretch.csv"), csv).unwrap_or_else(|e| fail(e));
     let a: Vec<(f64, f64)> = forces.iter().copied().zip(axial.iter().copied()).collect();
-    let t: Vec<(f64, f64)> = forces.iter().copied().zip(transverse.iter().copied()).collect();
+    let t: Vec<(f64, f64)> = forces
+        .iter()
+        .copied()
+        .zip(transverse.iter().copied())
+        .collect();
     svg_plot(
         &out.join("stretch.svg"),
         "Stretching the red cell (2-D)",

@@ -326,9 +326,7 @@ impl Cell {
         let n = beads.len();
         Ok(Cell {
             beads: bead_ids,
-            reference_area: model
-                .area()
-                .map_or(ring::signed_area(beads)?, |a| a.a0()),
+            reference_area: model.area().map_or(ring::signed_area(beads)?, |a| a.a0()),
             reference_perimeter: model
                 .spring()
                 .map_or(ring::perimeter(beads)?, |s| s.l0() * n as Real),

@@ -4,12 +4,12 @@ use serde::{Deserialize, Serialize};
 
 use super::Force;
 use crate::dpd::noise::StepNoise;
-use crate::dpd::{DpdPairForces, PairInput, PairSums};
+use crate::dpd::{DpdPairForces, Kernel, PairSums};
 use crate::effects::{Effect, Stage, WorkCounters};
 use crate::error::{Error, Result};
 use crate::guard::{self, EffectLimit};
 use crate::math::Vector;
-use crate::parallel::Kernel;
+use crate::pairs::PairInput;
 use crate::system::System;
 
 /// The DPD pair forces (eqs 7-12: conservative, dissipative and random), evaluated once per
@@ -76,14 +76,14 @@ impl DpdForce {
             virial: true,
         };
         let mut scratch = vec![Vector::ZERO; p.len()];
-        crate::parallel::pair_forces(
-            &self.pairs,
-            &input,
-            system.cell_list(),
-            &mut scratch,
-            Kernel::ConservativeOnly,
-        )
-        .virial_conservative
+        self.pairs
+            .pair_forces(
+                &input,
+                system.cell_list(),
+                &mut scratch,
+                Kernel::ConservativeOnly,
+            )
+            .virial_conservative
     }
 }
 
@@ -129,13 +129,9 @@ impl Force for DpdForce {
             inv_sqrt_dt: 1.0 / system.dt().sqrt(),
             virial: self.track_virial,
         };
-        let sums = crate::parallel::pair_forces(
-            &self.pairs,
-            &input,
-            system.cell_list(),
-            force,
-            Kernel::Full,
-        );
+        let sums = self
+            .pairs
+            .pair_forces(&input, system.cell_list(), force, Kernel::Full);
         self.work.pair_evaluations += sums.pair_evaluations;
         self.work.noise_draws += sums.noise_draws;
         self.work.sums = sums;

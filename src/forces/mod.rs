@@ -10,7 +10,8 @@
 //! Built in: [`DpdForce`] (the pair forces of eqs 7-12), [`BodyForce`](crate::forcing::BodyForce),
 //! [`NearWallForce`](crate::boundary::NearWallForce) (the adaptive wall force),
 //! [`MembraneForces`] (the cells' spring, area and bending forces, sub-stepped), and for users
-//! [`ExternalForce`] (forces on chosen particles, changeable between steps).
+//! [`ExternalForce`] (forces on chosen particles, changeable between steps) and [`PairForce`]
+//! (any [`PairEvaluator`](crate::pairs::PairEvaluator) over the pair traversal).
 //!
 //! # Writing a force
 //!
@@ -55,11 +56,13 @@ mod body;
 mod dpd;
 mod external;
 mod membrane;
+mod pair;
 
 pub use body::BodyForcing;
 pub use dpd::DpdForce;
 pub use external::ExternalForce;
 pub use membrane::MembraneForces;
+pub use pair::PairForce;
 
 use std::any::Any;
 use std::fmt::Debug;
@@ -120,6 +123,13 @@ pub trait Force: Any + Send + Sync + Debug {
     /// `true` if the force addresses particles by id ([`System::index_of`] must be current).
     fn needs_particle_index(&self) -> bool {
         false
+    }
+
+    /// Checks the force against the built scene (a cutoff beyond the pair search's, an id the
+    /// scene lacks); run once by the builder. Default: nothing to check.
+    fn validate(&self, system: &System) -> Result<()> {
+        let _ = system;
+        Ok(())
     }
 
     /// Integrates the particles this force owns on its own clock (see the trait docs).

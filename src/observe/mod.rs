@@ -37,3 +37,4 @@ pub trait Observer: std::any::Any + Send {
         Ok(())
     }
 }
+pub(crate) use stress::{StressInput, sample_shear_stress};

@@ -291,6 +291,9 @@ impl SimulationBuilder {
             placement::place(&self.config, &scene.domain, scene.walls.as_ref())?;
         let mut sim = self.assemble(scene, particles, cells)?;
         sim.system.rebuild_index();
+        for f in &sim.forces {
+            f.validate(&sim.system)?;
+        }
         sim.report = sim.compute_report(sim.system.integrator.dt)?;
         sim.report.check()?;
         sim.recompute_forces_checked()?;

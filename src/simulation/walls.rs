@@ -4,7 +4,7 @@
 use super::Simulation;
 use crate::boundary::{NearWallForce, WallBounceBack, WallGeometry};
 use crate::math::{Real, Vector};
-use crate::observe::{ShearStressProfile, WallShearStress};
+use crate::observe::{ShearStressProfile, StressInput, WallShearStress, sample_shear_stress};
 
 impl Simulation {
     /// The wall interfaces and velocities of a walled channel (`None` without walls).
@@ -70,13 +70,7 @@ impl Simulation {
     /// periodic in y the pair lines are wrapped.
     pub fn sample_shear_stress(&self, profile: &mut ShearStressProfile) {
         let p = &self.system.particles;
-        for k in 0..p.len() {
-            let im = self.system.inv_mass[p.species[k].index()];
-            if im != 0.0 {
-                let v = p.velocity[k];
-                profile.add_kinetic(p.position[k].y, v.x * v.y / im);
-            }
-        }
+        let inv_mass = &self.system.inv_mass;
         // The dissipative force must see the velocities the step's forces saw: the prediction
         // `v~`, or for lambda = 1/2 the half-kicked `v - dt/2 f/m`. The fully kicked velocities
         // already carry half of that friction, and its phase per step is O(1) at gamma = 45.
@@ -84,44 +78,22 @@ impl Simulation {
             let half = 0.5 * self.system.integrator.dt;
             (0..p.len())
                 .map(|k| {
-                    let im = self.system.inv_mass[p.species[k].index()];
+                    let im = inv_mass[p.species[k].index()];
                     p.velocity[k] - p.force[k] * (half * im)
                 })
                 .collect()
         } else {
             p.predicted_velocity.clone()
         };
-        let periodic_y = self.system.domain.periodic_axes()[1];
-        let ly = self.system.domain.size().y;
-        let inv_rc = 1.0 / self.dpd().cutoff();
-        self.system
-            .cell_list
-            .for_each_pair(&p.position, self.dpd().cutoff(), |i, j, d| {
-                if d == Vector::ZERO {
-                    return;
-                }
-                let k = self.dpd().coefficients(p.species[i], p.species[j]);
-                let f =
-                    crate::dpd::conservative_dissipative_force(&k, d, inv_rc, used[i] - used[j]);
-                let value = d.y * f.x;
-                let (ya, yb) = (p.position[i].y, p.position[i].y - d.y);
-                if periodic_y && !(0.0..ly).contains(&yb) {
-                    // Split the line where it leaves the box and wrap the outer piece.
-                    let len = d.y.abs();
-                    let (inner, outer) = if yb < 0.0 {
-                        (0.0, yb + ly)
-                    } else {
-                        (ly, yb - ly)
-                    };
-                    let edge = if yb < 0.0 { ly } else { 0.0 };
-                    let f_in = (ya - inner).abs() / len;
-                    profile.add_pair(ya, inner, value * f_in);
-                    profile.add_pair(outer, edge, value * (1.0 - f_in));
-                } else {
-                    profile.add_pair(ya, yb, value);
-                }
-            });
-        profile.finish_sample();
+        let input = StressInput {
+            particles: p,
+            inv_mass,
+            used_velocity: &used,
+            cell_list: &self.system.cell_list,
+            dpd: self.dpd(),
+            domain: &self.system.domain,
+        };
+        sample_shear_stress(profile, &input);
     }
 
     /// Mobile particles currently outside the fluid region `[t, Ly - t)` of a walled channel
