@@ -18,8 +18,8 @@ mod common;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use common::Progress;
-use dpd_rbc::output::{Format, Observer, OutputSpec, Writer};
+use common::{Progress, ProgressObserver};
+use dpd_rbc::output::{Format, OutputSpec, Writer};
 use dpd_rbc::scene::Scene;
 
 fn main() {
@@ -109,11 +109,11 @@ fn run() -> dpd_rbc::Result<()> {
     let mut writer = Writer::new(&dir, &spec.formats, spec.every)?;
     writer.write_frame(&sim)?;
     let t1 = Instant::now();
-    let mut bar = ProgressObserver {
-        bar: Progress::new("steps", spec.steps as f64, !quiet),
-        first: sim.step_count(),
-        every: (spec.steps / 200).max(1),
-    };
+    let mut bar = ProgressObserver::new(
+        Progress::new("steps", spec.steps as f64, !quiet),
+        sim.step_count(),
+        (spec.steps / 200).max(1),
+    );
     sim.run_with(spec.steps, &mut [&mut writer, &mut bar])?;
     bar.bar.finish();
     writer.flush()?;
@@ -135,24 +135,6 @@ fn run() -> dpd_rbc::Result<()> {
         );
     }
     Ok(())
-}
-
-/// Shows the run's progress on stderr.
-struct ProgressObserver {
-    bar: Progress,
-    first: u64,
-    every: u64,
-}
-
-impl Observer for ProgressObserver {
-    fn every(&self) -> u64 {
-        self.every
-    }
-
-    fn observe(&mut self, sim: &dpd_rbc::Simulation) -> dpd_rbc::Result<()> {
-        self.bar.update((sim.step_count() - self.first) as f64);
-        Ok(())
-    }
 }
 
 /// A membrane-only scene file: a `[deflation]` table holding a `DeflationProtocol` (the paper's

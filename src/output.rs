@@ -1,4 +1,4 @@
-//! Output that other tools read, and observers that run every `k` steps.
+//! Output that other tools read.
 //!
 //! [`Writer`] writes frames of a running [`Simulation`] in the formats asked for:
 //!
@@ -13,8 +13,8 @@
 //!   inclination and front and rear concavity (the shape time series).
 //!
 //! Numbers are written with Rust's shortest round-trip formatting, so a reader parsing them
-//! gets the simulation's `f64` values back exactly. [`Simulation::run_with`] drives any
-//! [`Observer`]s (a `Writer` is one) without the caller writing the loop.
+//! gets the simulation's `f64` values back exactly. A `Writer` is an [`Observer`]: given to
+//! [`Simulation::run_with`] it writes a frame every `every` steps and flushes at the end.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -24,6 +24,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::math::Vector;
+use crate::observe::Observer;
 use crate::simulation::Simulation;
 
 /// An output format.
@@ -56,32 +57,6 @@ pub struct OutputSpec {
 
 fn all_formats() -> Vec<Format> {
     vec![Format::Xyz, Format::Vtk, Format::Csv]
-}
-
-/// Something called every [`every`](Observer::every) steps by [`Simulation::run_with`].
-pub trait Observer {
-    /// The interval in steps (at least 1).
-    fn every(&self) -> u64;
-    /// Looks at the state after a step whose count is a multiple of `every()`.
-    fn observe(&mut self, sim: &Simulation) -> Result<()>;
-}
-
-impl Simulation {
-    /// Advances `steps` steps, calling each observer after every step whose
-    /// [`step_count`](Simulation::step_count) is a multiple of its interval. Stops at the first
-    /// error of a step or an observer.
-    pub fn run_with(&mut self, steps: u64, observers: &mut [&mut dyn Observer]) -> Result<()> {
-        for _ in 0..steps {
-            self.step()?;
-            for o in observers.iter_mut() {
-                let every = o.every().max(1);
-                if self.step_count().is_multiple_of(every) {
-                    o.observe(self)?;
-                }
-            }
-        }
-        Ok(())
-    }
 }
 
 /// Writes frames into a directory (see the module docs for the files).
@@ -173,12 +148,23 @@ impl Writer {
     }
 }
 
+/// Writes a frame at the multiples of `every` and flushes the appended files at the end of a
+/// run.
 impl Observer for Writer {
+    fn name(&self) -> &str {
+        "writer"
+    }
     fn every(&self) -> u64 {
         self.every
     }
     fn observe(&mut self, sim: &Simulation) -> Result<()> {
         self.write_frame(sim)
+    }
+    fn finish(&mut self, _sim: &Simulation) -> Result<()> {
+        self.flush()
+    }
+    fn as_any(&self) -> &dyn std::any::Any {
+        self
     }
 }
 

@@ -119,13 +119,19 @@ fn channel_with_cell_resumes_bit_for_bit() {
 #[test]
 fn observers_do_not_change_the_trajectory() {
     struct Count(u64, Vec<u64>);
-    impl dpd_rbc::output::Observer for Count {
+    impl dpd_rbc::observe::Observer for Count {
+        fn name(&self) -> &str {
+            "count"
+        }
         fn every(&self) -> u64 {
             self.0
         }
         fn observe(&mut self, sim: &Simulation) -> Result<()> {
             self.1.push(sim.step_count());
             Ok(())
+        }
+        fn as_any(&self) -> &dyn std::any::Any {
+            self
         }
     }
     let (mut a, mut b) = (fluid(), fluid());

@@ -1,4 +1,5 @@
-//! Small helpers shared by the examples: command-line flags, output folders, timing.
+//! Small helpers shared by the examples: command-line flags, output folders, timing, a progress
+//! bar (also as an observer of a run).
 #![allow(dead_code)]
 
 use std::collections::BTreeMap;
@@ -289,5 +290,49 @@ impl Progress {
             self.update(self.total);
             eprintln!();
         }
+    }
+}
+
+/// A [`Progress`] bar as an observer of a run: shows the steps done since `start` every
+/// `every` steps (`every` at least 1).
+pub struct ProgressObserver {
+    /// The bar (call `finish` on it after the run).
+    pub bar: Progress,
+    start: u64,
+    every: u64,
+}
+
+impl ProgressObserver {
+    /// A bar over the steps after step `start`, redrawn at most every `every` steps.
+    pub fn new(bar: Progress, start: u64, every: u64) -> Self {
+        Self {
+            bar,
+            start,
+            every: every.max(1),
+        }
+    }
+}
+
+impl dpd_rbc::observe::Observer for ProgressObserver {
+    fn name(&self) -> &str {
+        "progress"
+    }
+
+    fn every(&self) -> u64 {
+        self.every
+    }
+
+    fn phase(&self) -> u64 {
+        self.start + 1
+    }
+
+    fn observe(&mut self, sim: &dpd_rbc::Simulation) -> dpd_rbc::Result<()> {
+        self.bar
+            .update(sim.step_count().saturating_sub(self.start + 1) as f64);
+        Ok(())
+    }
+
+    fn as_any(&self) -> &dyn std::any::Any {
+        self
     }
 }

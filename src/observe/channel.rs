@@ -9,13 +9,17 @@
 //! u(y) = rho F / (2 eta) (y - y_lo) (y_hi - y),   mean U = rho F H^2 / (12 eta),   H = y_hi - y_lo
 //! ```
 //!
-//! so a least-squares parabola `u = c0 + c1 y + c2 y^2` gives `eta = rho F / (2 |c2|)`.
+//! so a least-squares parabola `u = c0 + c1 y + c2 y^2` gives `eta = rho F / (2 |c2|)`. In plane
+//! Couette flow the profile is a line whose slope is the shear rate.
 
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result, require_positive};
 use crate::math::Real;
 use crate::particles::{Particles, SpeciesId};
+use crate::simulation::Simulation;
+
+use super::{Observer, Schedule};
 
 /// One bin of a [`ChannelProfile`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -28,7 +32,16 @@ pub struct ProfileBin {
     pub density: Real,
 }
 
-/// Sampled profiles `u_x(y)` and `rho(y)` of one species across `[y_min, y_max)`.
+/// Sampled profiles `u_x(y)` and `rho(y)` of one species across `[y_min, y_max)`: per bin of
+/// height `dy` in a box `L` long, after `S` snapshots,
+///
+/// ```text
+/// u_x(y_b) = sum_{snapshots} sum_{i in b} v_ix / n_b,   rho(y_b) = n_b / (L dy S)
+/// ```
+///
+/// with `n_b` the particles counted in bin `b` over all snapshots (`r_c / t_DPD`, `r_c^-2`). As
+/// an [`Observer`] it takes one snapshot on each step its schedule is due at (default: every
+/// step).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ChannelProfile {
     species: SpeciesId,
@@ -38,6 +51,8 @@ pub struct ChannelProfile {
     sum_ux: Vec<Real>,
     count: Vec<u64>,
     samples: u64,
+    #[serde(default)]
+    schedule: Schedule,
 }
 
 impl ChannelProfile {
@@ -68,7 +83,14 @@ impl ChannelProfile {
             sum_ux: vec![0.0; bins],
             count: vec![0; bins],
             samples: 0,
+            schedule: Schedule::default(),
         })
+    }
+
+    /// The same profile, sampled on `schedule` when run as an [`Observer`].
+    pub fn with_schedule(mut self, schedule: Schedule) -> Self {
+        self.schedule = schedule;
+        self
     }
 
     /// Adds one snapshot: every particle of the species inside the range.
@@ -123,6 +145,35 @@ impl ChannelProfile {
             .sum()
     }
 
+    /// Velocity flux `sum u_x dy` over the non-empty bins with centres in `[y_from, y_to)`
+    /// (`r_c^2 / t_DPD`); divided by `y_to - y_from` it is the mean velocity of that slab (the
+    /// lower half of a reverse-Poiseuille box, whose halves flow in opposite directions).
+    pub fn flux_between(&self, y_from: Real, y_to: Real) -> Real {
+        self.bins()
+            .iter()
+            .filter(|b| b.y >= y_from && b.y < y_to && b.ux.is_finite())
+            .map(|b| b.ux * self.bin_width)
+            .sum()
+    }
+
+    /// The largest `|u_x|` of the non-empty bins (`r_c / t_DPD`; 0 without samples).
+    pub fn max_speed(&self) -> Real {
+        self.bins()
+            .iter()
+            .map(|b| b.ux.abs())
+            .filter(|u| u.is_finite())
+            .fold(0.0, Real::max)
+    }
+
+    /// The largest relative deviation `|rho(y) - rho_bulk| / rho_bulk` of the binned density
+    /// from `bulk` (`r_c^-2`): near frozen walls, the layering of the fluid against them.
+    pub fn max_density_deviation(&self, bulk: Real) -> Real {
+        self.bins()
+            .iter()
+            .map(|b| (b.density - bulk).abs() / bulk)
+            .fold(0.0, Real::max)
+    }
+
     /// Least-squares parabola through the bins with centres in `[y_from, y_to]`.
     pub fn fit_parabola(&self, y_from: Real, y_to: Real) -> Result<ParabolaFit> {
         let pts = self.points(y_from, y_to);
@@ -145,6 +196,26 @@ impl ChannelProfile {
             .filter(|b| b.ux.is_finite() && b.y >= y_from && b.y <= y_to)
             .map(|b| (b.y, b.ux))
             .collect()
+    }
+}
+
+/// Takes one snapshot of the simulation's particles on its schedule.
+impl Observer for ChannelProfile {
+    fn name(&self) -> &str {
+        "channel_profile"
+    }
+    fn every(&self) -> u64 {
+        self.schedule.interval()
+    }
+    fn phase(&self) -> u64 {
+        self.schedule.phase()
+    }
+    fn observe(&mut self, sim: &Simulation) -> Result<()> {
+        self.sample(sim.particles());
+        Ok(())
+    }
+    fn as_any(&self) -> &dyn std::any::Any {
+        self
     }
 }
 
@@ -221,8 +292,6 @@ impl LineFit {
     }
 }
 
-/// Least-squares polynomial of degree `N - 1` by the normal equations in coordinates centred
-/// on the mean `y` (well conditioned for a handful of coefficients), returned in powers of `y`.
 /// Least-squares line through `(y, value)` points.
 pub(crate) fn fit_line_points(pts: &[(Real, Real)]) -> Result<LineFit> {
     fit_polynomial::<2>(pts).map(|c| LineFit {
@@ -232,6 +301,8 @@ pub(crate) fn fit_line_points(pts: &[(Real, Real)]) -> Result<LineFit> {
     })
 }
 
+/// Least-squares polynomial of degree `N - 1` by the normal equations in coordinates centred
+/// on the mean `y` (well conditioned for a handful of coefficients), returned in powers of `y`.
 fn fit_polynomial<const N: usize>(pts: &[(Real, Real)]) -> Result<[Real; N]> {
     if pts.len() < N {
         return Err(Error::invalid(

@@ -7,8 +7,12 @@ use crate::domain::Domain;
 use crate::math::{Real, Vector};
 use crate::neighbors::{CellGrid, CellList};
 use crate::particles::Particles;
+use crate::simulation::Simulation;
 
-/// Histogram of pair distances up to `r_max`.
+use super::{Observer, Schedule};
+
+/// Histogram of pair distances up to `r_max`. As an [`Observer`] it takes one snapshot of all
+/// particles on each step its schedule is due at (default: every step).
 #[derive(Debug, Clone)]
 pub struct RadialDistribution {
     r_max: Real,
@@ -18,6 +22,7 @@ pub struct RadialDistribution {
     area: Real,
     cells: CellList,
     scratch: Particles,
+    schedule: Schedule,
 }
 
 impl RadialDistribution {
@@ -42,7 +47,14 @@ impl RadialDistribution {
             area: domain.area(),
             cells: CellList::new(CellGrid::new(domain, r_max)),
             scratch: Particles::default(),
+            schedule: Schedule::default(),
         })
+    }
+
+    /// The same histogram, sampled on `schedule` when run as an [`Observer`].
+    pub fn with_schedule(mut self, schedule: Schedule) -> Self {
+        self.schedule = schedule;
+        self
     }
 
     /// Adds the pairs of one configuration.
@@ -90,5 +102,25 @@ impl RadialDistribution {
             .fold((0.0, Real::NEG_INFINITY), |best, x| {
                 if x.1 > best.1 { x } else { best }
             })
+    }
+}
+
+/// Takes one snapshot of the simulation's particles on its schedule.
+impl Observer for RadialDistribution {
+    fn name(&self) -> &str {
+        "radial_distribution"
+    }
+    fn every(&self) -> u64 {
+        self.schedule.interval()
+    }
+    fn phase(&self) -> u64 {
+        self.schedule.phase()
+    }
+    fn observe(&mut self, sim: &Simulation) -> crate::Result<()> {
+        self.sample(sim.particles());
+        Ok(())
+    }
+    fn as_any(&self) -> &dyn std::any::Any {
+        self
     }
 }

@@ -1,5 +1,5 @@
-//! Shear stress across a channel: the Irving–Kirkwood profile `tau_xy(y)` of the fluid, and the
-//! tangential force the fluid exerts on each wall.
+//! Shear stress across a channel: the Irving–Kirkwood profile `tau_xy(y)` of the fluid (the drag
+//! on the walls is [`WallShearStress`](super::WallShearStress)).
 //!
 //! The pressure tensor of a slab `[y, y + dy)` of a box `L` long (Irving & Kirkwood, J. Chem.
 //! Phys. 18, 817 (1950); slab form of Todd, Evans & Daivis, Phys. Rev. E 52, 1627 (1995)) is
@@ -23,7 +23,10 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result, require_positive};
-use crate::math::{Real, Vector};
+use crate::math::Real;
+use crate::simulation::Simulation;
+
+use super::{Observer, Schedule};
 
 /// One bin of a [`ShearStressProfile`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -48,6 +51,8 @@ pub struct ShearStressProfile {
     kinetic: Vec<Real>,
     configurational: Vec<Real>,
     samples: u64,
+    #[serde(default)]
+    schedule: Schedule,
 }
 
 impl ShearStressProfile {
@@ -71,7 +76,15 @@ impl ShearStressProfile {
             kinetic: vec![0.0; bins],
             configurational: vec![0.0; bins],
             samples: 0,
+            schedule: Schedule::default(),
         })
+    }
+
+    /// The same profile, sampled on `schedule` when run as an [`Observer`] (default: every
+    /// step).
+    pub fn with_schedule(mut self, schedule: Schedule) -> Self {
+        self.schedule = schedule;
+        self
     }
 
     /// Snapshots taken.
@@ -158,62 +171,23 @@ impl ShearStressProfile {
     }
 }
 
-/// The tangential drag of the fluid on each wall, averaged over samples taken by
-/// [`Simulation::sample_wall_forces`](crate::Simulation::sample_wall_forces): the DPD forces
-/// on the wall particles plus the momentum that bounce-back hands the walls.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
-pub struct WallShearStress {
-    sum_force: [Vector; 2],
-    samples: u64,
-    first: Option<(Real, [Vector; 2])>,
-    last: Option<(Real, [Vector; 2])>,
-    length: Real,
-}
-
-impl WallShearStress {
-    /// An empty meter.
-    pub fn new() -> Self {
-        Self::default()
+/// Samples through [`Simulation::sample_shear_stress`] on its schedule.
+impl Observer for ShearStressProfile {
+    fn name(&self) -> &str {
+        "shear_stress_profile"
     }
-
-    pub(crate) fn add(
-        &mut self,
-        time: Real,
-        length: Real,
-        forces: [Vector; 2],
-        impulse: [Vector; 2],
-    ) {
-        self.sum_force[0] += forces[0];
-        self.sum_force[1] += forces[1];
-        self.samples += 1;
-        self.length = length;
-        if self.first.is_none() {
-            self.first = Some((time, impulse));
-        }
-        self.last = Some((time, impulse));
+    fn every(&self) -> u64 {
+        self.schedule.interval()
     }
-
-    /// Samples taken.
-    pub fn samples(&self) -> u64 {
-        self.samples
+    fn phase(&self) -> u64 {
+        self.schedule.phase()
     }
-
-    /// Mean force per unit length on the lower and upper wall (`kT / r_c^2`): the DPD part
-    /// averaged over the samples, the bounce-back part as the momentum handed over between the
-    /// first and last sample divided by the time between them. `tau_xy` at the lower wall is
-    /// `lower.x`; at the upper wall it is `-upper.x`.
-    pub fn per_length(&self) -> [Vector; 2] {
-        let n = self.samples.max(1) as Real;
-        let mut out = [self.sum_force[0] / n, self.sum_force[1] / n];
-        if let (Some((t0, j0)), Some((t1, j1))) = (self.first, self.last)
-            && t1 > t0
-        {
-            for w in 0..2 {
-                out[w] += (j1[w] - j0[w]) / (t1 - t0);
-            }
-        }
-        let l = if self.length > 0.0 { self.length } else { 1.0 };
-        [out[0] / l, out[1] / l]
+    fn observe(&mut self, sim: &Simulation) -> Result<()> {
+        sim.sample_shear_stress(self);
+        Ok(())
+    }
+    fn as_any(&self) -> &dyn std::any::Any {
+        self
     }
 }
 
