@@ -3,10 +3,14 @@
 //!
 //! | observer | measures |
 //! |---|---|
+//! | [`Thermodynamics`] | kinetic temperature, the temperature with the local mean flow subtracted, virial pressure, total momentum and its drift, each as a [`BlockAverage`] |
 //! | [`ChannelProfile`] | `u_x(y)` and `rho(y)` across a channel, with parabola (Poiseuille) and line (Couette) fits |
 //! | [`ShearStressProfile`] | the Irving–Kirkwood shear stress `tau_xy(y)` |
 //! | [`WallShearStress`] | the tangential drag of the fluid on each wall |
 //! | [`RadialDistribution`] | the pair distribution `g(r)` |
+//! | [`CellShapeTracker`] | a time series of [`cell_snapshot`](Simulation::cell_snapshot)s of chosen cells (centroid, area and perimeter errors, inclination, shape class) |
+//! | [`CellRotation`] | tumbling and tank-treading of a cell ([`RotationTracker`](crate::cells::rotation::RotationTracker)) and its ring's shape |
+//! | [`CellSides`] | inner particles outside a cell and outer particles inside it |
 //! | [`Writer`](crate::output::Writer) | frames (XYZ, VTK, CSV) |
 //!
 //! [`Simulation::run_with`] steps a simulation and calls the observers that are due; a caller
@@ -18,18 +22,26 @@ use std::any::Any;
 use crate::error::Result;
 use crate::simulation::Simulation;
 
+mod cell_rotation;
+mod cell_shape;
 mod channel;
 mod rdf;
 mod schedule;
+mod sides;
 mod stats;
 mod stress;
+mod thermo;
 mod wall;
 
+pub use cell_rotation::{CellRotation, RingShape};
+pub use cell_shape::{CellShapeTracker, ShapeSample};
 pub use channel::{ChannelProfile, LineFit, ParabolaFit, ProfileBin};
 pub use rdf::RadialDistribution;
 pub use schedule::Schedule;
+pub use sides::{CellSides, SideCounts};
 pub use stats::BlockAverage;
 pub use stress::{ShearStressProfile, StressBin};
+pub use thermo::{Thermodynamics, flow_subtracted_temperature};
 pub use wall::WallShearStress;
 
 /// Something that looks at a running simulation every [`every`](Observer::every) steps.
