@@ -33,6 +33,7 @@ use std::time::Instant;
 use common::{Args, Series, fail, svg_plot};
 use dpd_rbc::cells::Substeps;
 use dpd_rbc::membrane::DeflationProtocol;
+use dpd_rbc::observe::{BlockAverage, CellShapeTracker, ChannelProfile, Schedule, Thermodynamics};
 use dpd_rbc::prelude::*;
 use dpd_rbc::scenes::ChannelCell;
 
@@ -84,26 +85,15 @@ fn fluid(rho: f64, dt: f64, lambda: f64, size: f64, seed: u64) -> Result<Simulat
     plasma_box(rho, dt, lambda, size, size, seed)?.build()
 }
 
-/// Mean and standard error of `x` from 10 blocks.
-fn mean_se(x: &[f64]) -> (f64, f64) {
-    let n = x.len().max(1) as f64;
-    let m = x.iter().sum::<f64>() / n;
-    let nb = 10.min(x.len().max(1));
-    let bl = x.len() / nb;
-    if bl == 0 {
-        return (m, f64::NAN);
-    }
-    let blocks: Vec<f64> = (0..nb)
-        .map(|b| x[b * bl..(b + 1) * bl].iter().sum::<f64>() / bl as f64)
-        .collect();
-    let var = blocks.iter().map(|b| (b - m).powi(2)).sum::<f64>() / (nb as f64 - 1.0);
-    (m, (var / nb as f64).sqrt())
-}
-
 struct FluidRun {
     kt: (f64, f64),
     pressure: (f64, f64),
     seconds_per_time_unit: f64,
+}
+
+/// Mean and standard error (10 blocks, spread about the mean of all samples).
+fn mean_se(x: &BlockAverage) -> (f64, f64) {
+    (x.mean(), x.standard_error_about_mean(10))
 }
 
 /// Equilibrates `t_eq`, then samples kT and P every step for `t_run` (t_DPD).
@@ -111,17 +101,14 @@ fn run_fluid(sim: &mut Simulation, t_eq: f64, t_run: f64) -> Result<FluidRun> {
     let dt = sim.integrator().dt;
     sim.run((t_eq / dt).round() as u64)?;
     let steps = (t_run / dt).round() as u64;
-    let (mut kt, mut p) = (Vec::new(), Vec::new());
+    let every_step = Schedule::every(1)?.starting_at(sim.step_count() + 1);
+    let mut thermo = Thermodynamics::new(every_step).with_pressure(every_step);
     let t0 = Instant::now();
-    for _ in 0..steps {
-        sim.step()?;
-        kt.push(sim.kinetic_temperature());
-        p.push(sim.pressure());
-    }
+    sim.run_with(steps, &mut [&mut thermo])?;
     let secs = t0.elapsed().as_secs_f64();
     Ok(FluidRun {
-        kt: mean_se(&kt),
-        pressure: mean_se(&p),
+        kt: mean_se(thermo.temperature()),
+        pressure: mean_se(thermo.pressure()),
         seconds_per_time_unit: secs / (steps as f64 * dt),
     })
 }
@@ -145,16 +132,12 @@ fn reverse_poiseuille_viscosity(
         .body_force(BodyForce::ReversePoiseuille(Vector::new(F, 0.0)))
         .build()?;
     sim.run((t_develop / dt).round() as u64)?;
-    let mut profile = dpd_rbc::observe::ChannelProfile::new(s, 0.0, 2.0 * h, l, 4.0)?;
     let steps = (t_sample / dt).round() as u64;
     let every = ((0.05 / dt).round() as u64).max(1);
+    let mut profile = ChannelProfile::new(s, 0.0, 2.0 * h, l, 4.0)?
+        .with_schedule(Schedule::every(every)?.starting_at(sim.step_count() + 1));
     let t0 = Instant::now();
-    for k in 0..steps {
-        sim.step()?;
-        if k % every == 0 {
-            profile.sample(sim.particles());
-        }
-    }
+    sim.run_with(steps, &mut [&mut profile])?;
     let secs = t0.elapsed().as_secs_f64();
     let lower = profile.fit_parabola(0.0, h)?.viscosity(rho, F);
     let upper = profile.fit_parabola(h, 2.0 * h)?.viscosity(rho, F);
@@ -457,17 +440,21 @@ fn main() {
             .builder(shape80.clone())
             .and_then(|(b, _)| b.build())
             .and_then(|mut sim| {
-                let (mut a, mut p) = (Vec::new(), Vec::new());
+                let mut shapes = CellShapeTracker::new(
+                    &[0],
+                    scene.centerline(),
+                    Schedule::every(10)?.starting_at(sim.step_count() + 10),
+                )?;
                 let t0 = Instant::now();
-                for _ in 0..sub_steps / 10 {
-                    sim.run(10)?;
-                    let s = sim.cell_snapshot(0, scene.centerline())?;
-                    a.push(s.area_error);
-                    p.push(s.perimeter_error);
-                }
+                sim.run_with(sub_steps / 10 * 10, &mut [&mut shapes])?;
                 let spt = t0.elapsed().as_secs_f64() / (sub_steps as f64 * scene.dt);
                 let s = sim.cell_snapshot(0, scene.centerline())?;
-                Ok((mean_se(&a).0, mean_se(&p).0, s.rear_concavity, spt))
+                Ok((
+                    shapes.block_average(0, |s| s.area_error).mean(),
+                    shapes.block_average(0, |s| s.perimeter_error).mean(),
+                    s.rear_concavity,
+                    spt,
+                ))
             });
         match &r {
             Ok((a, p, c, spt)) => log(format!(

@@ -13,7 +13,7 @@
 mod common;
 
 use common::{Args, Series, fail, svg_plot};
-use dpd_rbc::observe::{ChannelProfile, ShearStressProfile, WallShearStress};
+use dpd_rbc::observe::{ChannelProfile, Schedule, ShearStressProfile, WallShearStress};
 use dpd_rbc::prelude::*;
 
 fn main() {
@@ -65,22 +65,26 @@ fn main() {
         .build()
         .unwrap_or_else(|e| fail(e));
     sim.run(equilibrate).unwrap_or_else(|e| fail(e));
-    let mut profile = ChannelProfile::new(fluid, y0, y1, length, 4.0).unwrap_or_else(|e| fail(e));
-    let mut stress = ShearStressProfile::new(y0, y1, length, 4.0).unwrap_or_else(|e| fail(e));
-    let mut wall_stress = WallShearStress::new();
-    for k in 0..steps {
-        sim.step().unwrap_or_else(|e| fail(e));
-        sim.sample_wall_forces(&mut wall_stress);
-        if k % 5 == 0 {
-            profile.sample(sim.particles());
-            sim.sample_shear_stress(&mut stress);
-        }
-    }
+    // From the first production step: the wall drag every step, the profiles every fifth.
+    let first = sim.step_count() + 1;
+    let every = |k: u64| {
+        Schedule::every(k)
+            .unwrap_or_else(|e| fail(e))
+            .starting_at(first)
+    };
+    let mut profile = ChannelProfile::new(fluid, y0, y1, length, 4.0)
+        .unwrap_or_else(|e| fail(e))
+        .with_schedule(every(5));
+    let mut stress = ShearStressProfile::new(y0, y1, length, 4.0)
+        .unwrap_or_else(|e| fail(e))
+        .with_schedule(every(5));
+    let mut wall_stress = WallShearStress::new().with_schedule(every(1));
+    sim.run_with(steps, &mut [&mut wall_stress, &mut profile, &mut stress])
+        .unwrap_or_else(|e| fail(e));
     // tau_xy is uniform in Couette flow: the channel mean of the profile and the walls' drag
     // (lower wall dragged to +x, upper to -x) measure it twice.
     let tau_profile = stress.mean(y0, y1);
-    let [lower, upper] = wall_stress.per_length();
-    let tau_walls = 0.5 * (lower.x - upper.x);
+    let tau_walls = wall_stress.shear_stress();
     // The bulk line (one r_c away from each wall), where the fluid has its full set of partners.
     let fit = profile
         .fit_line(y0 + 1.0, y1 - 1.0)

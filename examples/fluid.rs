@@ -9,10 +9,8 @@
 
 mod common;
 
-use std::time::{Duration, Instant};
-
 use common::{Args, Series, fail, svg_plot};
-use dpd_rbc::observe::{BlockAverage, RadialDistribution};
+use dpd_rbc::observe::{RadialDistribution, Schedule, Thermodynamics};
 use dpd_rbc::prelude::*;
 
 fn main() {
@@ -50,28 +48,29 @@ fn main() {
     sim.run(equilibrate).unwrap_or_else(|e| fail(e));
     sim.reset_timings();
 
+    // From the first production step: kT and the momentum drift every step, the pressure every
+    // tenth (on demand, so the step sums no virial, like LAMMPS between thermo outputs), g(r)
+    // every twentieth.
+    let first = sim.step_count() + 1;
+    let every = |k: u64| {
+        Schedule::every(k)
+            .unwrap_or_else(|e| fail(e))
+            .starting_at(first)
+    };
+    let mut thermo = Thermodynamics::new(every(1))
+        .with_pressure(every(10))
+        .with_momentum_reference(sim.total_momentum())
+        .unwrap_or_else(|e| fail(e));
     let r_max = 3.0f64.min(0.5 * width.min(height));
-    let mut rdf = RadialDistribution::new(&domain, r_max, 120).unwrap_or_else(|e| fail(e));
-    let mut temperature = BlockAverage::new();
-    let mut pressure = BlockAverage::new();
-    let p0 = sim.total_momentum();
-    let mut drift: f64 = 0.0;
-    let mut stepping = Duration::ZERO;
-    for k in 0..steps {
-        let t = Instant::now();
-        sim.step().unwrap_or_else(|e| fail(e));
-        stepping += t.elapsed();
-        temperature.push(sim.kinetic_temperature());
-        // Every tenth step, on demand (outside the timed step, which then sums no virial,
-        // like LAMMPS between thermo outputs).
-        if k % 10 == 0 {
-            pressure.push(sim.pressure());
-        }
-        drift = drift.max((sim.total_momentum() - p0).length());
-        if k % 20 == 0 {
-            rdf.sample(sim.particles());
-        }
-    }
+    let mut rdf = RadialDistribution::new(&domain, r_max, 120)
+        .unwrap_or_else(|e| fail(e))
+        .with_schedule(every(20));
+    sim.run_with(steps, &mut [&mut thermo, &mut rdf])
+        .unwrap_or_else(|e| fail(e));
+    let (temperature, pressure) = (thermo.temperature(), thermo.pressure());
+    let drift = thermo.max_momentum_drift();
+    // The step's own stages: the observers' sampling is not part of the throughput.
+    let stepping = sim.timings().total();
     let n = sim.particles().len();
     let rate = (n as f64 * steps as f64) / stepping.as_secs_f64();
     let (peak_r, peak_g) = rdf.peak();

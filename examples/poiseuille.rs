@@ -25,8 +25,10 @@
 
 mod common;
 
-use common::{Args, Progress, Series, fail, svg_plot};
-use dpd_rbc::observe::{ChannelProfile, ParabolaFit, ShearStressProfile, WallShearStress};
+use common::{Args, Progress, ProgressObserver, Series, fail, svg_plot};
+use dpd_rbc::observe::{
+    ChannelProfile, ParabolaFit, Schedule, ShearStressProfile, WallShearStress,
+};
 use dpd_rbc::prelude::*;
 
 fn main() {
@@ -111,22 +113,31 @@ fn main() {
         Some(w) => (w.lower, w.upper),
         None => (0.0, 2.0 * height),
     };
-    let mut profile = ChannelProfile::new(fluid, y0, y1, length, 4.0).unwrap_or_else(|e| fail(e));
-    let mut stress = ShearStressProfile::new(y0, y1, length, 4.0).unwrap_or_else(|e| fail(e));
-    let mut wall_stress = WallShearStress::new();
-    let mut progress = Progress::new("steps", steps as f64, !quiet);
-    for k in 0..steps {
-        sim.step().unwrap_or_else(|e| fail(e));
-        sim.sample_wall_forces(&mut wall_stress);
-        if k % 5 == 0 {
-            profile.sample(sim.particles());
-            sim.sample_shear_stress(&mut stress);
-        }
-        if k % 100 == 0 {
-            progress.update(k as f64);
-        }
-    }
-    progress.finish();
+    // From the first production step: the wall drag every step, the profiles every fifth.
+    let first = sim.step_count() + 1;
+    let every = |k: u64| {
+        Schedule::every(k)
+            .unwrap_or_else(|e| fail(e))
+            .starting_at(first)
+    };
+    let mut profile = ChannelProfile::new(fluid, y0, y1, length, 4.0)
+        .unwrap_or_else(|e| fail(e))
+        .with_schedule(every(5));
+    let mut stress = ShearStressProfile::new(y0, y1, length, 4.0)
+        .unwrap_or_else(|e| fail(e))
+        .with_schedule(every(5));
+    let mut wall_stress = WallShearStress::new().with_schedule(every(1));
+    let mut progress = ProgressObserver::new(
+        Progress::new("steps", steps as f64, !quiet),
+        sim.step_count(),
+        100,
+    );
+    sim.run_with(
+        steps,
+        &mut [&mut wall_stress, &mut profile, &mut stress, &mut progress],
+    )
+    .unwrap_or_else(|e| fail(e));
+    progress.bar.finish();
 
     // Fits: the whole channel, or each half of the reverse-Poiseuille box (the lower half is
     // driven by +F, the upper by -F).
@@ -157,40 +168,21 @@ fn main() {
         0.5 * (f.slip_length(y0) + f.slip_length(y1))
     };
     let bins = profile.bins();
-    let u_max = bins
-        .iter()
-        .map(|b| b.ux.abs())
-        .filter(|u| u.is_finite())
-        .fold(0.0, f64::max);
-    let u_mean = profile.flux() / (y1 - y0);
+    let u_max = profile.max_speed();
     let u_mean = if reverse {
         // Signed flux cancels between the halves: report the mean speed of the lower half.
-        fits.first()
-            .map(|_| {
-                bins.iter()
-                    .filter(|b| b.y < height && b.ux.is_finite())
-                    .map(|b| b.ux * profile.bin_width())
-                    .sum::<f64>()
-                    / height
-            })
-            .unwrap_or(u_mean)
+        profile.flux_between(0.0, height) / height
     } else {
-        u_mean
+        profile.flux() / (y1 - y0)
     };
     // Largest relative deviation of the binned density from the bulk density (near the walls
     // in a channel: the layering of the fluid against the frozen wall).
-    let wall_density_deviation = bins
-        .iter()
-        .map(|b| (b.density - density).abs() / density)
-        .fold(0.0, f64::max);
+    let wall_density_deviation = profile.max_density_deviation(density);
 
     // Momentum balance: each wall carries half the body force, and tau_xy falls by rho F per
     // unit height (`d tau / dy = -rho F`); without walls only the profile is measured.
     let n_fluid = sim.mobile_count() as f64;
-    let wall_drag = sim.walls().map(|_| {
-        let [lower, upper] = wall_stress.per_length();
-        0.5 * (lower.x + upper.x)
-    });
+    let wall_drag = sim.walls().map(|_| wall_stress.mean_drag());
     let wall_drag_expected = n_fluid * force / (2.0 * length);
     let stress_slope = if reverse {
         stress.fit_line(0.0, height).map(|l| l.slope)
