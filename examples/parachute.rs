@@ -22,8 +22,8 @@ use std::io::Write;
 use std::time::Instant;
 
 use common::{Args, Progress, fail};
-use dpd_rbc::cells::geometry::point_in_polygon;
-use dpd_rbc::cells::observe::CellSnapshot;
+use dpd_rbc::cells::observe::ShapeClass;
+use dpd_rbc::observe::{CellShapeTracker, CellSides, Schedule, ShapeSample};
 use dpd_rbc::prelude::*;
 use dpd_rbc::scenes::ChannelCell;
 
@@ -67,43 +67,37 @@ fn main() {
     let (builder, species) = scene.builder(shape).unwrap_or_else(|e| fail(e));
     let mut sim = builder.build().unwrap_or_else(|e| fail(e));
     let centerline = scene.centerline();
-    let length = sim.domain().size().x;
 
-    // Track the unwrapped centroid: bead chains restart near bead 0's stored (wrapped) position.
-    let first = measure(&sim, centerline);
-    let mut unwrap_shift = 0.0;
-    let mut last_x = first.centroid.x;
-    let x0 = first.centroid.x;
-    let mut series = vec![(0.0, first)];
+    // The cell's measures every `steps_per_check` steps, its centroid followed across the
+    // periodic side of the channel; the first sample is the initial state.
+    let steps_per_check = 10;
+    let mut shapes = CellShapeTracker::new(
+        &[0],
+        centerline,
+        Schedule::every(steps_per_check).unwrap_or_else(|e| fail(e)),
+    )
+    .unwrap_or_else(|e| fail(e));
+    shapes.sample(&sim).unwrap_or_else(|e| fail(e));
     let mut snapshots: Vec<(f64, std::path::PathBuf, Vec<Vector>)> = Vec::new();
     let mut next_snapshot = 0.0;
-    let steps_per_check = 10;
     let mut travel = 0.0;
     let max_steps = (travel_target / scene.mean_velocity.max(1e-3) / scene.dt * 4.0) as u64 + 1000;
     let mut steps = 0u64;
     let mut progress = Progress::new("travel (um)", travel_target, !quiet);
     let setup_seconds = wall_clock.elapsed().as_secs_f64();
     while travel < travel_target && steps < max_steps {
-        sim.run(steps_per_check).unwrap_or_else(|e| fail(e));
+        sim.run_with(steps_per_check, &mut [&mut shapes])
+            .unwrap_or_else(|e| fail(e));
         steps += steps_per_check;
-        let mut snap = measure(&sim, centerline);
-        let dx = snap.centroid.x - last_x;
-        unwrap_shift -= length * (dx / length).round();
-        last_x = snap.centroid.x;
-        snap.centroid.x += unwrap_shift;
-        travel = snap.centroid.x - x0;
+        travel = shapes.travel(0);
         if travel >= next_snapshot - 1e-9 || travel >= travel_target {
-            let beads: Vec<Vector> = sim
-                .cell_beads(0)
-                .unwrap()
-                .iter()
-                .map(|b| *b + Vector::new(unwrap_shift, 0.0))
-                .collect();
+            let beads = shapes.unwrapped_beads(&sim, 0).unwrap_or_else(|e| fail(e));
             let path = out.join(format!("membrane_travel_{:04.1}um.csv", travel.max(0.0)));
             write_beads(&path, &beads);
             snapshots.push((travel, path, beads));
             next_snapshot += snapshot_every;
             if !quiet {
+                let snap = &shapes.last(0).unwrap_or_else(|| fail("no sample")).snapshot;
                 eprintln!(
                     "\r\x1b[2Ktravel {travel:5.1} um  t = {:6.2} ms  y = {:5.2}  shape {:9}  rear concavity {:.2}",
                     sim.time(),
@@ -113,46 +107,27 @@ fn main() {
                 );
             }
         }
-        series.push((sim.time(), snap));
         progress.update(travel);
     }
     progress.finish();
     let travel_seconds = wall_clock.elapsed().as_secs_f64() - setup_seconds;
-    let last = series.last().unwrap().1;
-    let (cytosol_lost, plasma_inside) = side_counts(&sim, species.cytosol, species.plasma);
+    let last = shapes.last(0).unwrap_or_else(|| fail("no sample")).snapshot;
+    let sides = CellSides::new(0, species.cytosol, species.plasma, Schedule::default())
+        .count(&sim)
+        .unwrap_or_else(|e| fail(e));
+    let (cytosol_lost, plasma_inside) = (sides.inner_outside, sides.outer_inside);
     // The parachute is established at the first sample from which the class stays `parachute`
     // to the end and the rear cavity has reached 90 % of its plateau (its mean over the last
     // quarter of the run).
-    let tail = &series[series.len() * 3 / 4..];
-    let plateau = tail.iter().map(|(_, s)| s.rear_concavity).sum::<f64>() / tail.len() as f64;
-    let mut established: Option<f64> = None;
-    for (_, s) in series.iter().rev() {
-        if s.shape != dpd_rbc::cells::observe::ShapeClass::Parachute {
-            break;
-        }
-        if s.rear_concavity >= 0.9 * plateau {
-            established = Some(s.centroid.x - x0);
-        }
-    }
+    let plateau = shapes.rear_concavity_plateau(0);
+    let established = shapes.parachute_established_at(0);
     // Share of the samples classified `parachute` in consecutive 40 um windows of travel: near
     // the parachute-slipper boundary the class alternates, and one end snapshot says little.
-    let window = 40.0;
-    // Whole windows; a remainder (the run overshoots its target by one check) joins the last.
-    let windows = (travel / window).floor().max(1.0) as usize;
-    let mut counts = vec![(0usize, 0usize); windows];
-    for (_, s) in &series {
-        let t = s.centroid.x - x0;
-        let w = ((t / window).floor().max(0.0) as usize).min(windows - 1);
-        counts[w].1 += 1;
-        if s.shape == dpd_rbc::cells::observe::ShapeClass::Parachute {
-            counts[w].0 += 1;
-        }
-    }
-    let parachute_fraction: Vec<f64> = counts
-        .iter()
-        .map(|&(p, n)| p as f64 / n.max(1) as f64)
-        .collect();
-    write_series(&out.join("series.csv"), &series, x0);
+    let parachute_fraction = shapes
+        .class_fraction_by_travel(0, ShapeClass::Parachute, 40.0)
+        .unwrap_or_else(|e| fail(e));
+    let x0 = shapes.samples(0)[0].snapshot.centroid.x;
+    write_series(&out.join("series.csv"), shapes.samples(0), x0);
     write_svg(&out.join("parachute.svg"), &snapshots, &scene);
     let stats = sim.barrier_stats();
     let seconds = wall_clock.elapsed().as_secs_f64();
@@ -234,31 +209,6 @@ fn main() {
     }
 }
 
-fn measure(sim: &Simulation, axis: f64) -> CellSnapshot {
-    sim.cell_snapshot(0, axis).unwrap_or_else(|e| fail(e))
-}
-
-/// Cytosol particles outside the cell and plasma particles inside it, by an independent
-/// point-in-polygon test on the final state.
-fn side_counts(sim: &Simulation, cytosol: SpeciesId, plasma: SpeciesId) -> (usize, usize) {
-    let beads = sim.cell_beads(0).unwrap();
-    let centre = beads.iter().copied().sum::<Vector>() / beads.len() as f64;
-    let d = sim.domain();
-    let p = sim.particles();
-    let (mut lost, mut inside) = (0, 0);
-    for k in 0..p.len() {
-        let r = centre + d.minimum_image(p.positions()[k] - centre);
-        let is_in = point_in_polygon(&beads, r);
-        if p.species()[k] == cytosol && !is_in {
-            lost += 1;
-        }
-        if p.species()[k] == plasma && is_in {
-            inside += 1;
-        }
-    }
-    (lost, inside)
-}
-
 fn write_beads(path: &std::path::Path, beads: &[Vector]) {
     let mut s = String::from("x,y\n");
     for b in beads {
@@ -267,13 +217,17 @@ fn write_beads(path: &std::path::Path, beads: &[Vector]) {
     std::fs::write(path, s).unwrap_or_else(|e| fail(format!("{}: {e}", path.display())));
 }
 
-fn write_series(path: &std::path::Path, series: &[(f64, CellSnapshot)], x0: f64) {
+fn write_series(path: &std::path::Path, series: &[ShapeSample], x0: f64) {
     let mut f = std::fs::File::create(path).unwrap_or_else(|e| fail(e));
     let _ = writeln!(
         f,
         "time_ms,travel_um,centroid_y_um,velocity_mm_s,area_error,perimeter_error,extent_x_um,extent_y_um,inclination_rad,symmetry_error_um,rear_concavity_um,front_concavity_um,shape"
     );
-    for (t, s) in series {
+    for ShapeSample {
+        time: t,
+        snapshot: s,
+    } in series
+    {
         let _ = writeln!(
             f,
             "{t},{},{},{},{},{},{},{},{},{},{},{},{}",

@@ -30,23 +30,12 @@ use std::path::Path;
 
 use common::{Args, Progress, fail};
 use dpd_rbc::cells::rotation::{KellerSkalak2d, RotationSummary, RotationTracker};
-use dpd_rbc::observe::ChannelProfile;
+use dpd_rbc::observe::{CellRotation, ChannelProfile, RingShape, Schedule};
 use dpd_rbc::scenes::ShearCell;
-
-/// Shape of the ring over the second half of a run (the window of [`RotationSummary`]).
-#[derive(Default, Clone, Copy)]
-struct ShapeStats {
-    /// Mean reduced area `4 pi A / L^2`.
-    reduced_area: f64,
-    /// Mean perimeter over the perimeter at the first sample.
-    perimeter_ratio: f64,
-    /// Fraction of the samples with a concave region.
-    concave_fraction: f64,
-}
 
 struct RunResult {
     summary: RotationSummary,
-    shape: ShapeStats,
+    shape: RingShape,
     measured_shear_rate: f64,
     snapshots: Vec<(f64, Vec<dpd_rbc::math::Vector>)>,
     tracker: RotationTracker,
@@ -58,39 +47,36 @@ fn run(scene: &ShearCell, strains: f64, quiet: bool) -> RunResult {
     let clock = std::time::Instant::now();
     let (mut sim, species) = scene.build().unwrap_or_else(|e| fail(e));
     let t = scene.wall_thickness;
-    let mut profile = ChannelProfile::new(species.plasma, t, t + scene.height, scene.length, 1.0)
-        .unwrap_or_else(|e| fail(e));
     let total_time = strains / scene.shear_rate;
     let steps = (total_time / scene.dt).round() as u64;
     let every = 20u64;
-    let mut tracker = RotationTracker::new();
+    // The cell every `every` steps; its ring's shape and the plasma profile over the second
+    // half of the run (the steps after `steps / 2`), the window of the rotation summary.
+    let window = steps / 2 + 1;
+    let mut rotation = CellRotation::new(0, Schedule::every(every).unwrap_or_else(|e| fail(e)))
+        .with_window_from(window);
+    let mut profile = ChannelProfile::new(species.plasma, t, t + scene.height, scene.length, 1.0)
+        .unwrap_or_else(|e| fail(e))
+        .with_schedule(
+            Schedule::every(every)
+                .unwrap_or_else(|e| fail(e))
+                .starting_at(window.div_ceil(every) * every),
+        );
     let mut snapshots = Vec::new();
     let mut next_snapshot = 0.0;
     let mut k = 0u64;
     let mut progress = Progress::new("strain", strains, !quiet);
-    let (mut first_perimeter, mut sums, mut late) = (None, ShapeStats::default(), 0u64);
     while k < steps {
-        sim.run(every).unwrap_or_else(|e| fail(e));
-        k += every;
-        let beads = sim.cell_beads(0).unwrap();
-        tracker
-            .record(sim.time(), &beads)
+        sim.run_with(every, &mut [&mut rotation, &mut profile])
             .unwrap_or_else(|e| fail(e));
-        let d = dpd_rbc::membrane::describe(&beads).unwrap_or_else(|e| fail(e));
-        let p0 = *first_perimeter.get_or_insert(d.perimeter);
-        if k * 2 > steps {
-            profile.sample(sim.particles());
-            sums.reduced_area += d.reduced_area;
-            sums.perimeter_ratio += d.perimeter / p0;
-            sums.concave_fraction += if d.concave { 1.0 } else { 0.0 };
-            late += 1;
-        }
+        k += every;
         let strain = sim.time() * scene.shear_rate;
         progress.update(strain);
         if strain >= next_snapshot {
-            snapshots.push((strain, beads));
+            snapshots.push((strain, sim.cell_beads(0).unwrap()));
             next_snapshot += (strains / 8.0).max(0.5);
             if !quiet {
+                let tracker = rotation.tracker();
                 let s = tracker.summary(0.0);
                 eprintln!(
                     "\r\x1b[2Kstrain {strain:5.1}: inclination {:6.1} deg, membrane turns {:.2}",
@@ -104,17 +90,12 @@ fn run(scene: &ShearCell, strains: f64, quiet: bool) -> RunResult {
     let fit = profile
         .fit_line(t + 1.0, t + scene.height - 1.0)
         .unwrap_or_else(|e| fail(e));
-    let n = late.max(1) as f64;
     RunResult {
-        summary: tracker.summary(0.5),
-        shape: ShapeStats {
-            reduced_area: sums.reduced_area / n,
-            perimeter_ratio: sums.perimeter_ratio / n,
-            concave_fraction: sums.concave_fraction / n,
-        },
+        summary: rotation.summary(0.5),
+        shape: rotation.ring_shape(),
         measured_shear_rate: fit.slope,
         snapshots,
-        tracker,
+        tracker: rotation.tracker().clone(),
         leaks: sim.barrier_stats().leaks,
         seconds: clock.elapsed().as_secs_f64(),
     }
