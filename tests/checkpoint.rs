@@ -131,6 +131,9 @@ fn observers_do_not_change_the_trajectory() {
             self.1.push(sim.step_count());
             Ok(())
         }
+        fn as_any(&self) -> &dyn std::any::Any {
+            self
+        }
     }
     let (mut a, mut b) = (fluid(), fluid());
     let mut c = Count(4, Vec::new());

@@ -57,10 +57,10 @@ impl Simulation {
     }
 
     /// The first observer of type `T` the simulation holds (given to the builder).
-    pub fn observer<T: Observer>(&self) -> Option<&T> {
+    pub fn observer<T: Observer + 'static>(&self) -> Option<&T> {
         self.observers
             .iter()
-            .find_map(|o| (o.as_ref() as &dyn Any).downcast_ref::<T>())
+            .find_map(|o| o.as_any().downcast_ref::<T>())
     }
 
     /// The names of the forces of the step, in evaluation order.

@@ -279,7 +279,7 @@ impl SimulationBuilder {
 
     /// Adds an observer that the step loop calls after every step whose count is a multiple of
     /// its interval; read it back with [`Simulation::observer`].
-    pub fn observer(mut self, observer: impl Observer) -> Self {
+    pub fn observer(mut self, observer: impl Observer + 'static) -> Self {
         self.observers.push(Box::new(observer));
         self
     }

@@ -167,7 +167,7 @@ impl Simulation {
         if !self.observers.is_empty() {
             let mut observers = std::mem::take(&mut self.observers);
             let r = observers.iter_mut().try_for_each(|o| {
-                if self.system.step.is_multiple_of(o.every().max(1)) {
+                if o.is_due(self.system.step) {
                     o.observe(self)
                 } else {
                     Ok(())
