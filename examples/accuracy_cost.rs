@@ -35,7 +35,7 @@ use dpd_rbc::cells::Substeps;
 use dpd_rbc::membrane::DeflationProtocol;
 use dpd_rbc::observe::{BlockAverage, CellShapeTracker, ChannelProfile, Schedule, Thermodynamics};
 use dpd_rbc::prelude::*;
-use dpd_rbc::scenes::ChannelCell;
+use dpd_rbc::presets::ChannelCell;
 
 /// Mean area error, mean perimeter error, final rear concavity, seconds per t_DPD.
 type SubRun = (f64, f64, f64, f64);

@@ -34,7 +34,7 @@ use dpd_rbc::membrane::{
     DeflationProtocol, EnergyTerm, GradientCheckOptions, MembraneError, MembraneTerm,
     check_gradient, ring,
 };
-use dpd_rbc::scenes::ChannelCell;
+use dpd_rbc::presets::ChannelCell;
 
 /// Soft slit confinement `E = (k kT / 2) sum_k max(0, |y_k - y_c| - h)^2` (kT), walls at
 /// `y = y_c +- h` (r_c). Force `F_k = -k kT (|y_k - y_c| - h) sign(y_k - y_c) e_y` where a bead

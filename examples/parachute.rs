@@ -25,7 +25,7 @@ use common::{Args, Progress, fail};
 use dpd_rbc::cells::observe::ShapeClass;
 use dpd_rbc::observe::{CellShapeTracker, CellSides, Schedule, ShapeSample};
 use dpd_rbc::prelude::*;
-use dpd_rbc::scenes::ChannelCell;
+use dpd_rbc::presets::ChannelCell;
 
 fn main() {
     let args = Args::parse(&["json", "quiet"]);

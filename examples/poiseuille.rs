@@ -39,7 +39,7 @@ fn main() {
     let density: f64 = args.get("density", 6.0);
     let a: f64 = args.get("a", 25.0);
     let gamma: f64 = args.get("gamma", 45.0);
-    // Particle mass: the cytosol of `scenes::ChannelCell` is `--gamma 225 --mass 5`.
+    // Particle mass: the cytosol of `presets::ChannelCell` is `--gamma 225 --mass 5`.
     let mass: f64 = args.get("mass", 1.0);
     let thickness: f64 = args.get("thickness", 1.0);
     // Number density of the frozen walls (default: the fluid's).

@@ -64,10 +64,10 @@ fn run() -> dpd_rbc::Result<()> {
         );
         std::process::exit(2);
     };
-    if let Some(done) = run_deflation(&path, out.as_deref(), quiet)? {
-        return Ok(done);
-    }
     let scene = Scene::from_file(&path)?;
+    if let (Some(protocol), None) = (&scene.deflation, &scene.domain) {
+        return run_deflation(protocol, out.as_deref(), quiet);
+    }
     let mut spec = scene.output.clone().unwrap_or(OutputSpec {
         steps: 1000,
         every: 100,
@@ -137,32 +137,14 @@ fn run() -> dpd_rbc::Result<()> {
     Ok(())
 }
 
-/// A membrane-only scene file: a `[deflation]` table holding a `DeflationProtocol` (the paper's
+/// A membrane-only scene (a `[deflation]` table holding a `DeflationProtocol`: the paper's
 /// Figure 2). Runs it and writes one CSV of bead coordinates per recorded shape and a table of
-/// descriptors. `Ok(None)` if the file is not a deflation scene.
+/// descriptors.
 fn run_deflation(
-    path: &std::path::Path,
+    protocol: &dpd_rbc::membrane::DeflationProtocol,
     out: Option<&std::path::Path>,
     quiet: bool,
-) -> dpd_rbc::Result<Option<()>> {
-    #[derive(serde::Deserialize)]
-    #[serde(deny_unknown_fields)]
-    struct DeflationFile {
-        deflation: dpd_rbc::membrane::DeflationProtocol,
-    }
-    let text = std::fs::read_to_string(path).map_err(|e| dpd_rbc::Error::Io {
-        path: path.display().to_string(),
-        operation: "read",
-        reason: e.to_string(),
-    })?;
-    if !text.lines().any(|l| l.trim() == "[deflation]") {
-        return Ok(None);
-    }
-    let file: DeflationFile = toml::from_str(&text).map_err(|e| dpd_rbc::Error::SceneFile {
-        path: path.display().to_string(),
-        location: None,
-        reason: e.to_string(),
-    })?;
+) -> dpd_rbc::Result<()> {
     let dir = out
         .map(PathBuf::from)
         .unwrap_or_else(|| PathBuf::from("out/deflation_scene"));
@@ -172,7 +154,7 @@ fn run_deflation(
         reason: e.to_string(),
     })?;
     let t0 = Instant::now();
-    let shapes = file.deflation.run()?;
+    let shapes = protocol.run()?;
     let mut table =
         String::from("area_fraction,reduced_area,perimeter,length,width,waist,biconcave,energy\n");
     for s in &shapes {
@@ -205,7 +187,7 @@ fn run_deflation(
             dir.display()
         );
     }
-    Ok(Some(()))
+    Ok(())
 }
 
 fn write(path: &std::path::Path, text: &str) -> dpd_rbc::Result<()> {

@@ -31,7 +31,7 @@ use std::path::Path;
 use common::{Args, Progress, fail};
 use dpd_rbc::cells::rotation::{KellerSkalak2d, RotationSummary, RotationTracker};
 use dpd_rbc::observe::{CellRotation, ChannelProfile, RingShape, Schedule};
-use dpd_rbc::scenes::ShearCell;
+use dpd_rbc::presets::ShearCell;
 
 struct RunResult {
     summary: RotationSummary,

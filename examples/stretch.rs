@@ -20,7 +20,7 @@ use common::{Args, Series, fail, svg_plot};
 use dpd_rbc::forces::ExternalForce;
 use dpd_rbc::observe::BlockAverage;
 use dpd_rbc::prelude::*;
-use dpd_rbc::scenes::{deflated_shape, fluids};
+use dpd_rbc::presets::{deflated_shape, fluids};
 
 /// Plasma at rest around the cell: a periodic box this large (`r_c`) keeps the stretched cell
 /// (up to about 12 r_c) well away from its images.

@@ -41,7 +41,8 @@ use crate::cells::{Cell, CellState};
 use crate::error::{Error, Result};
 use crate::guard::GoodState;
 use crate::particles::Particles;
-use crate::simulation::{Config, Simulation, SimulationBuilder};
+use crate::scene::Scene;
+use crate::simulation::{Simulation, SimulationBuilder};
 
 /// The format version this build writes and reads.
 pub const FORMAT_VERSION: u32 = 2;
@@ -52,7 +53,7 @@ pub const MAGIC: &str = "DPD-RBC CHECKPOINT v";
 /// The payload of a checkpoint.
 #[derive(Debug, Serialize, Deserialize)]
 struct Payload {
-    config: Config,
+    scene: Scene,
     state: State,
     forces: Vec<(String, Option<serde_json::Value>)>,
     boundaries: Vec<(String, Option<serde_json::Value>)>,
@@ -97,7 +98,7 @@ pub fn to_bytes(sim: &Simulation) -> Result<Vec<u8>> {
         }
     }
     let payload = Payload {
-        config: sim.config.clone(),
+        scene: sim.scene.clone(),
         state: State {
             step: sim.system.step,
             steps_taken: sim.steps_taken,
@@ -203,7 +204,7 @@ fn restore(
     parts: impl FnOnce(SimulationBuilder) -> SimulationBuilder,
 ) -> Result<Simulation> {
     let Payload {
-        config,
+        scene: config,
         state,
         forces,
         boundaries,
@@ -213,7 +214,7 @@ fn restore(
         reason,
     };
     check_particles(&config, &state).map_err(invalid)?;
-    let builder = parts(SimulationBuilder::from_config(config));
+    let builder = parts(SimulationBuilder::from_scene(config));
     let cell_states = state.cells;
     let mut sim = builder.restore(state.particles, |config| {
         rebuild_cells(config, cell_states).map_err(invalid)
@@ -275,7 +276,7 @@ fn check_part_names(
 }
 
 /// The cells of `config` around the saved particles of each.
-fn rebuild_cells(config: &Config, saved: Vec<CellState>) -> std::result::Result<Vec<Cell>, String> {
+fn rebuild_cells(config: &Scene, saved: Vec<CellState>) -> std::result::Result<Vec<Cell>, String> {
     if saved.len() != config.cells.len() {
         return Err(format!(
             "{} saved cells for the {} of the scene",
@@ -287,8 +288,9 @@ fn rebuild_cells(config: &Config, saved: Vec<CellState>) -> std::result::Result<
     for (k, (c, s)) in config.cells.iter().zip(saved).enumerate() {
         let fail = |e: Error| format!("cell {k}: {e}");
         let mass = config.species.get(c.membrane).map_err(fail)?.mass;
-        let model = c.model(config.kt).map_err(fail)?;
-        let beads = c.placed_beads().map_err(fail)?;
+        let shape = c.shape.points().map_err(fail)?;
+        let model = c.model_of(&shape, config.kt).map_err(fail)?;
+        let beads = c.place(&shape).map_err(fail)?;
         if s.beads.len() != beads.len() || s.membrane_force.len() != beads.len() {
             return Err(format!(
                 "cell {k}: {} beads and {} membrane forces saved for a shape of {}",
@@ -297,16 +299,9 @@ fn rebuild_cells(config: &Config, saved: Vec<CellState>) -> std::result::Result<
                 beads.len()
             ));
         }
-        let mut cell = Cell::from_config(
-            c,
-            &model,
-            &beads,
-            s.beads,
-            s.cytosol_ids,
-            config.integrator.dt,
-            mass,
-        )
-        .map_err(fail)?;
+        let mut cell =
+            Cell::from_config(c, &model, &beads, s.beads, s.cytosol_ids, config.dt, mass)
+                .map_err(fail)?;
         cell.membrane_force = s.membrane_force;
         cells.push(cell);
     }
@@ -315,7 +310,7 @@ fn rebuild_cells(config: &Config, saved: Vec<CellState>) -> std::result::Result<
 
 /// Checks that the saved particle arrays are ones the step can run without indexing out of
 /// bounds.
-fn check_particles(config: &Config, state: &State) -> std::result::Result<(), String> {
+fn check_particles(config: &Scene, state: &State) -> std::result::Result<(), String> {
     let p = &state.particles;
     let n = p.position.len();
     let s = config.species.len();
@@ -329,7 +324,7 @@ fn check_particles(config: &Config, state: &State) -> std::result::Result<(), St
             return Err(format!("{len} particle {name}s for {n} positions"));
         }
     }
-    let predicted = if config.integrator.needs_prediction() {
+    let predicted = if config.integrator().needs_prediction() {
         n
     } else {
         0

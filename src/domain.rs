@@ -10,11 +10,18 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Result, require_positive};
 use crate::math::{Real, Vector};
 
-/// A rectangular 2-D box `[0, Lx) x [0, Ly)` with per-axis periodicity.
+/// A rectangular 2-D box `[0, Lx) x [0, Ly)` with per-axis periodicity. In a scene file
+/// `domain = { size = [Lx, Ly], periodic = [x, y] }` (periodic in both by default).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Domain {
     size: Vector,
+    #[serde(default = "both_periodic")]
     periodic: [bool; 2],
+}
+
+fn both_periodic() -> [bool; 2] {
+    [true, true]
 }
 
 impl Domain {
@@ -36,6 +43,11 @@ impl Domain {
             size: Vector::new(width, height),
             periodic,
         })
+    }
+
+    /// Checks the sides of a box that was read rather than built by [`Domain::new`].
+    pub(crate) fn validate(&self) -> Result<()> {
+        Self::new(self.size.x, self.size.y, self.periodic).map(|_| ())
     }
 
     /// Side lengths `(Lx, Ly)`.

@@ -9,8 +9,10 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Result, require_finite_vector};
 use crate::math::{Real, Vector};
 
-/// A body force on every mobile particle (units `kT / r_c` per particle).
+/// A body force on every mobile particle (units `kT / r_c` per particle). In a scene file
+/// `body_force = { uniform = [fx, fy] }` or `{ reverse_poiseuille = [fx, fy] }`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum BodyForce {
     /// The same force `F` on every particle.
     Uniform(Vector),

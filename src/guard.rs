@@ -57,6 +57,29 @@ pub const BOND_STRETCH_LIMIT: Real = 2.0;
 /// The guard stops a run when a membrane bond is shorter than this many rest lengths `l0`.
 pub const BOND_COMPRESSION_LIMIT: Real = 0.25;
 
+/// The stability guard's settings (a scene file's `[guard]` table; every key optional).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GuardSettings {
+    /// Largest displacement per step, as a fraction of `r_c`, before the run is stopped.
+    pub max_displacement: Real,
+    /// Check every this many steps (0 switches the guard off).
+    pub interval: u64,
+    /// Keep the last good state ([`GoodState`]; 36 bytes per particle).
+    pub keep_last_good: bool,
+}
+
+impl Default for GuardSettings {
+    /// A quarter of `r_c` per step, checked every step, no copy kept.
+    fn default() -> Self {
+        Self {
+            max_displacement: crate::defaults::MAX_DISPLACEMENT,
+            interval: crate::defaults::GUARD_INTERVAL,
+            keep_last_good: false,
+        }
+    }
+}
+
 /// One stiff effect of a scene and the time step it allows.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EffectLimit {

@@ -29,6 +29,7 @@
 pub mod boundary;
 pub mod cells;
 pub mod checkpoint;
+pub mod defaults;
 pub mod domain;
 pub mod dpd;
 pub mod effects;
@@ -45,8 +46,8 @@ pub mod output;
 pub mod pairs;
 pub mod parallel;
 pub mod particles;
+pub mod presets;
 pub mod scene;
-pub mod scenes;
 pub mod simulation;
 pub mod species;
 pub mod system;
@@ -71,8 +72,8 @@ pub mod prelude {
     pub use crate::membrane::{EnergyTerm, MembraneModel, check_gradient};
     pub use crate::observe::{BlockAverage, Observer};
     pub use crate::particles::{ParticleId, SpeciesId};
+    pub use crate::presets::{ChannelCell, ShearCell};
     pub use crate::scene::Scene;
-    pub use crate::scenes::{ChannelCell, ShearCell};
     pub use crate::simulation::{Simulation, SimulationBuilder};
     pub use crate::species::{InteractionMatrix, PairParams, Species, SpeciesTable};
     pub use crate::system::System;

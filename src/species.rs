@@ -14,13 +14,25 @@ use crate::particles::SpeciesId;
 
 /// One kind of particle.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Species {
     /// Name used in errors, outputs and scene files (e.g. `"plasma"`).
     pub name: String,
-    /// Particle mass in units of `m_DPD`.
+    /// Particle mass in units of `m_DPD` (default 1).
+    #[serde(default = "unit_mass")]
     pub mass: Real,
-    /// `false` for frozen particles (walls): they exert and feel forces but are never moved.
+    /// `false` for frozen particles (walls): they exert and feel forces but are never moved
+    /// (default `true`).
+    #[serde(default = "mobile")]
     pub mobile: bool,
+}
+
+fn unit_mass() -> Real {
+    1.0
+}
+
+fn mobile() -> bool {
+    true
 }
 
 impl Species {
@@ -50,6 +62,7 @@ impl Species {
 
 /// The species of a scene, indexed by [`SpeciesId`].
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(transparent)]
 pub struct SpeciesTable {
     species: Vec<Species>,
 }
@@ -147,11 +160,48 @@ impl PairParams {
     }
 }
 
-/// Symmetric matrix of [`PairParams`] over species pairs.
+/// Symmetric matrix of [`PairParams`] over species pairs. In a scene file, a list of
+/// `{ pair = [name, name], a, gamma }` entries.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(from = "Vec<Interaction>", into = "Vec<Interaction>")]
 pub struct InteractionMatrix {
     /// Entries keyed by the unordered pair `(min, max)`.
     entries: Vec<((SpeciesId, SpeciesId), PairParams)>,
+}
+
+/// One entry of an [`InteractionMatrix`] as a scene file writes it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Interaction {
+    /// The two species (either order).
+    pub pair: [SpeciesId; 2],
+    /// Conservative amplitude `a` (`kT / r_c`).
+    pub a: Real,
+    /// Dissipation `gamma`.
+    pub gamma: Real,
+}
+
+impl From<Vec<Interaction>> for InteractionMatrix {
+    fn from(entries: Vec<Interaction>) -> Self {
+        let mut m = InteractionMatrix::new();
+        for e in entries {
+            m.set(e.pair[0], e.pair[1], PairParams::new(e.a, e.gamma));
+        }
+        m
+    }
+}
+
+impl From<InteractionMatrix> for Vec<Interaction> {
+    fn from(m: InteractionMatrix) -> Self {
+        m.entries
+            .into_iter()
+            .map(|((i, j), p)| Interaction {
+                pair: [i, j],
+                a: p.a,
+                gamma: p.gamma,
+            })
+            .collect()
+    }
 }
 
 impl InteractionMatrix {

@@ -3,7 +3,7 @@
 use dpd_rbc::cells::CellConfig;
 use dpd_rbc::membrane::MembraneError;
 use dpd_rbc::prelude::*;
-use dpd_rbc::scenes::ChannelCell;
+use dpd_rbc::presets::ChannelCell;
 
 fn small() -> ChannelCell {
     ChannelCell {

@@ -3,7 +3,7 @@
 //! foreign files are typed errors.
 
 use dpd_rbc::prelude::*;
-use dpd_rbc::scenes::ChannelCell;
+use dpd_rbc::presets::ChannelCell;
 
 fn fluid() -> Simulation {
     let mut species = SpeciesTable::new();

@@ -126,8 +126,10 @@ fn every_scene_file_has_a_golden_or_a_reason() {
     assert_eq!(files, covered);
 }
 
-/// The skipped files really are not simulation scenes yet (when one becomes loadable, this
-/// fails and asks for its golden).
+/// The skipped files are membrane-only scenes (a `[deflation]` protocol, no particles): they
+/// load as scenes but build no simulation to fingerprint (their shapes are checked in
+/// `tests/membrane_shapes.rs`). When one becomes a simulation scene, this fails and asks for
+/// its golden.
 #[test]
 fn skipped_files_do_not_load_as_scenes() {
     for name in SKIPPED {

@@ -10,7 +10,7 @@ use dpd_rbc::observe::{
     Schedule, ShearStressProfile, Thermodynamics, WallShearStress, flow_subtracted_temperature,
 };
 use dpd_rbc::prelude::*;
-use dpd_rbc::scenes::{ChannelCell, ShearCell};
+use dpd_rbc::presets::{ChannelCell, ShearCell};
 
 fn bits(x: &[f64]) -> Vec<u64> {
     x.iter().map(|v| v.to_bits()).collect()

@@ -7,7 +7,7 @@
 //! docs/validation.md.
 
 use dpd_rbc::cells::observe::ShapeClass;
-use dpd_rbc::scenes::ChannelCell;
+use dpd_rbc::presets::ChannelCell;
 
 /// 1,200 steps (about 15 um of travel). Paper: the parachute develops within the first 30 um and
 /// the cell stays on the centerline; here the rear cavity exceeds 0.57 um (3 % of L) and the

@@ -4,8 +4,8 @@
 
 use dpd_rbc::output::{Format, Writer};
 use dpd_rbc::prelude::*;
+use dpd_rbc::presets::ChannelCell;
 use dpd_rbc::scene::Scene;
-use dpd_rbc::scenes::ChannelCell;
 
 fn bits(sim: &Simulation) -> Vec<(u32, [u64; 4])> {
     let p = sim.particles();
@@ -35,7 +35,7 @@ fn parachute_file_equals_the_channel_cell_preset() {
     };
     let force = preset.body_force();
     match scene.body_force {
-        Some(dpd_rbc::scene::BodyForceSpec::Uniform([fx, _])) => {
+        Some(BodyForce::Uniform(Vector { x: fx, .. })) => {
             assert_eq!(
                 fx.to_bits(),
                 force.to_bits(),
@@ -44,7 +44,8 @@ fn parachute_file_equals_the_channel_cell_preset() {
         }
         other => panic!("{other:?}"),
     }
-    scene.domain.size[0] = 20.0;
+    let d = scene.domain.unwrap();
+    scene.domain = Some(Domain::new(20.0, d.size().y, d.periodic_axes()).unwrap());
     let mut from_file = scene.build().unwrap();
     let (mut from_builder, _) = preset.build().unwrap();
     assert_eq!(bits(&from_file), bits(&from_builder));
@@ -95,7 +96,8 @@ fn example_scenes_build() {
 #[test]
 fn written_formats_read_back() {
     let mut scene = Scene::from_file(scene_path("parachute.toml")).unwrap();
-    scene.domain.size[0] = 20.0;
+    let d = scene.domain.unwrap();
+    scene.domain = Some(Domain::new(20.0, d.size().y, d.periodic_axes()).unwrap());
     let mut sim = scene.build().unwrap();
     let dir = std::env::temp_dir().join(format!("dpd-rbc-output-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -285,4 +287,40 @@ fn guard_keeps_the_last_good_state_on_request() {
     let good = sim.last_good_state().expect("kept");
     assert_eq!(good.step, 3);
     assert_eq!(good.position, sim.particles().positions());
+}
+
+/// The membrane-only deflation scene loads as a library scene: its protocol is the paper's, and
+/// the preset produces the same scene.
+#[test]
+fn deflation_file_is_the_paper_protocol_scene() {
+    let mut scene = Scene::from_file(scene_path("deflation.toml")).unwrap();
+    assert_eq!(
+        scene.deflation,
+        Some(dpd_rbc::membrane::DeflationProtocol::paper())
+    );
+    assert!(scene.domain.is_none());
+    scene.origin = None;
+    assert_eq!(
+        scene,
+        dpd_rbc::presets::deflation_scene(dpd_rbc::membrane::DeflationProtocol::paper())
+    );
+}
+
+/// A preset's scene written as TOML and read back builds the same simulation, bit for bit:
+/// presets, files and builder calls are one configuration.
+#[test]
+fn preset_scene_round_trips_through_a_file() {
+    let preset = ChannelCell {
+        length: 20.0,
+        ..Default::default()
+    };
+    let (scene, _) = preset.scene().unwrap();
+    let text = scene.to_toml_string().unwrap();
+    let back = Scene::from_toml_str(&text).unwrap();
+    assert_eq!(back, scene);
+    let (mut a, _) = preset.build().unwrap();
+    let mut b = back.build().unwrap();
+    a.run(5).unwrap();
+    b.run(5).unwrap();
+    assert_eq!(bits(&a), bits(&b));
 }

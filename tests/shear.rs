@@ -2,7 +2,7 @@
 
 use dpd_rbc::cells::rotation::{Regime, RotationTracker};
 use dpd_rbc::observe::ChannelProfile;
-use dpd_rbc::scenes::ShearCell;
+use dpd_rbc::presets::ShearCell;
 
 /// Runs `strains` of shear and returns (tracker summary after the first 30 % of the run, measured
 /// shear rate of the plasma away from the walls, barrier leaks).

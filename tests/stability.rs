@@ -12,7 +12,7 @@ use std::sync::OnceLock;
 use dpd_rbc::cells::{CellConfig, MembraneParams, Substeps};
 use dpd_rbc::membrane::DeflationProtocol;
 use dpd_rbc::prelude::*;
-use dpd_rbc::scenes::ChannelCell;
+use dpd_rbc::presets::ChannelCell;
 use proptest::prelude::*;
 
 /// The paper's 65 % shape, N = 80 (computed once).

@@ -110,30 +110,40 @@ pub trait Boundary: Any + Send + Sync + Debug {
     }
 }
 
-/// How a fluid particle that crossed a wall interface has its velocity reflected.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+/// How a fluid particle that crossed a wall interface has its velocity reflected (in a scene
+/// file `"bounce_back"` or `"specular"`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Reflection {
     /// `v <- 2 u_wall - v`: both components reversed relative to the wall (no-slip).
+    #[default]
     BounceBack,
     /// `v_y <- -v_y`: only the normal component flipped (slip).
     Specular,
 }
 
-/// The walls of a channel: frozen particles of `species` in two layers of `thickness`.
+/// The walls of a channel: frozen particles of `species` in two layers of `thickness`. In a
+/// scene file a `[walls]` table with these keys (all but `species` optional).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Walls {
     /// The frozen species of the wall particles (its `mobile` must be `false`).
     pub species: SpeciesId,
-    /// Thickness `t` of each wall (`r_c`), at least the cutoff.
+    /// Thickness `t` of each wall (`r_c`), at least the cutoff (default one `r_c`).
+    #[serde(default = "wall_thickness")]
     pub thickness: Real,
     /// Number density of the wall particles (`r_c^-2`); `None` takes the density of the first
     /// fill of a mobile species (the fluid density).
+    #[serde(default)]
     pub density: Option<Real>,
-    /// Tangential (x) velocity of the lower wall (`r_c / t_DPD`).
+    /// Tangential (x) velocity of the lower wall (`r_c / t_DPD`, default 0).
+    #[serde(default)]
     pub lower_velocity: Real,
-    /// Tangential (x) velocity of the upper wall (`r_c / t_DPD`).
+    /// Tangential (x) velocity of the upper wall (`r_c / t_DPD`, default 0).
+    #[serde(default)]
     pub upper_velocity: Real,
-    /// How crossing particles are reflected.
+    /// How crossing particles are reflected (default bounce-back).
+    #[serde(default)]
     pub reflection: Reflection,
     /// An optional adaptive near-wall force that flattens the density next to the walls
     /// ([`AdaptiveWallForce`]); `None` (plain frozen walls) by default.
@@ -141,12 +151,16 @@ pub struct Walls {
     pub adaptive_force: Option<AdaptiveWallForce>,
 }
 
+fn wall_thickness() -> Real {
+    crate::defaults::WALL_THICKNESS
+}
+
 impl Walls {
     /// Stationary bounce-back walls of `species`, one `r_c` thick, at the fluid density.
     pub fn new(species: SpeciesId) -> Self {
         Self {
             species,
-            thickness: 1.0,
+            thickness: crate::defaults::WALL_THICKNESS,
             density: None,
             lower_velocity: 0.0,
             upper_velocity: 0.0,

@@ -63,6 +63,12 @@ impl Simulation {
             .find_map(|o| o.as_any().downcast_ref::<T>())
     }
 
+    /// The scene this simulation was built from (as the builder was told it; `dt` follows
+    /// [`set_dt`](Self::set_dt)).
+    pub fn scene(&self) -> &crate::scene::Scene {
+        &self.scene
+    }
+
     /// The names of the forces of the step, in evaluation order.
     pub fn force_names(&self) -> Vec<&'static str> {
         self.forces.iter().map(|f| f.name()).collect()
@@ -106,7 +112,7 @@ impl Simulation {
         report.check()?;
         self.report = report;
         self.system.integrator = vv;
-        self.config.integrator = vv;
+        self.scene.dt = dt;
         Ok(())
     }
 

@@ -1,10 +1,8 @@
 //! The [`SimulationBuilder`]: by-value setters, then one [`build`](SimulationBuilder::build)
 //! that validates the scene and assembles the parts of its step.
 
-use serde::{Deserialize, Serialize};
-
 use super::Simulation;
-use super::placement::{self, Source};
+use super::placement;
 use crate::boundary::{
     Boundary, MembraneBarrier, NearWallForce, PeriodicWrap, WallBounceBack, WallGeometry, Walls,
 };
@@ -17,58 +15,14 @@ use crate::error::{Error, Result, require_non_negative, require_positive};
 use crate::forces::{BodyForcing, DpdForce, Force, MembraneForces};
 use crate::forcing::{BodyForce, InitialFlow};
 use crate::guard::{GoodState, StabilityReport};
-use crate::integrator::{GrootWarren, VelocityVerlet};
+use crate::integrator::GrootWarren;
 use crate::math::{Real, Vector};
 use crate::neighbors::{CellGrid, CellList};
 use crate::observe::Observer;
 use crate::particles::{ParticleId, Particles, SpeciesId};
+use crate::scene::{Fill, PlacedParticle, Scene};
 use crate::species::{InteractionMatrix, SpeciesTable};
 use crate::system::System;
-
-/// Everything the builder was told that a file can hold: the scene's configuration, kept by the
-/// simulation for its checkpoints.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub(crate) struct Config {
-    pub domain: Option<Domain>,
-    pub species: SpeciesTable,
-    pub interactions: InteractionMatrix,
-    pub kt: Real,
-    pub cutoff: Real,
-    pub integrator: VelocityVerlet,
-    pub seed: Seed,
-    pub sources: Vec<Source>,
-    pub body_force: Option<BodyForce>,
-    pub initial_flow: Option<InitialFlow>,
-    pub cells: Vec<CellConfig>,
-    pub walls: Option<Walls>,
-    pub max_displacement: Real,
-    pub guard_interval: u64,
-    pub keep_last_good: bool,
-    pub track_virial: bool,
-}
-
-impl Default for Config {
-    fn default() -> Self {
-        Self {
-            domain: None,
-            species: SpeciesTable::new(),
-            interactions: InteractionMatrix::new(),
-            kt: 1.0,
-            cutoff: 1.0,
-            integrator: VelocityVerlet::default(),
-            seed: Seed(0),
-            sources: Vec::new(),
-            body_force: None,
-            initial_flow: None,
-            cells: Vec::new(),
-            walls: None,
-            max_displacement: 0.25,
-            guard_interval: 1,
-            keep_last_good: false,
-            track_virial: false,
-        }
-    }
-}
 
 /// Builds a [`Simulation`]; by-value setters, validated by [`SimulationBuilder::build`].
 ///
@@ -77,7 +31,7 @@ impl Default for Config {
 /// [`observer`](Self::observer) add the user's own after them.
 #[derive(Default)]
 pub struct SimulationBuilder {
-    pub(crate) config: Config,
+    pub(crate) scene: Scene,
     forces: Vec<Box<dyn Force>>,
     boundaries: Vec<Box<dyn Boundary>>,
     observers: Vec<Box<dyn Observer>>,
@@ -89,49 +43,49 @@ pub(crate) const MAX_CELLS: usize = 1 << 28;
 impl SimulationBuilder {
     /// The simulation box (required).
     pub fn domain(mut self, domain: Domain) -> Self {
-        self.config.domain = Some(domain);
+        self.scene.domain = Some(domain);
         self
     }
 
     /// The species table (required: at least one species).
     pub fn species(mut self, species: SpeciesTable) -> Self {
-        self.config.species = species;
+        self.scene.species = species;
         self
     }
 
     /// The DPD interaction matrix; it must cover every species pair.
     pub fn interactions(mut self, interactions: InteractionMatrix) -> Self {
-        self.config.interactions = interactions;
+        self.scene.interactions = interactions;
         self
     }
 
     /// Thermal energy `kT` (default 1). `kT = 0` removes the random force.
     pub fn kt(mut self, kt: Real) -> Self {
-        self.config.kt = kt;
+        self.scene.kt = kt;
         self
     }
 
     /// Cutoff radius `r_c` of the pair forces (default 1, the unit of length).
     pub fn cutoff(mut self, cutoff: Real) -> Self {
-        self.config.cutoff = cutoff;
+        self.scene.cutoff = cutoff;
         self
     }
 
     /// Time step `dt` in `t_DPD` (default 0.01).
     pub fn dt(mut self, dt: Real) -> Self {
-        self.config.integrator.dt = dt;
+        self.scene.dt = dt;
         self
     }
 
     /// Groot–Warren predictor `lambda` in `[0, 1]` (default 0.5, plain velocity-Verlet).
     pub fn lambda(mut self, lambda: Real) -> Self {
-        self.config.integrator.lambda = lambda;
+        self.scene.lambda = lambda;
         self
     }
 
     /// Seed of the initial placement, the initial velocities and the pair noise (default 0).
     pub fn seed(mut self, seed: u64) -> Self {
-        self.config.seed = Seed(seed);
+        self.scene.seed = seed;
         self
     }
 
@@ -139,12 +93,14 @@ impl SimulationBuilder {
     /// (per `r_c^2`), on a randomly jittered lattice (see `docs/architecture.md`), with
     /// Maxwell–Boltzmann velocities at `kT` and zero net momentum.
     pub fn fill(self, species: SpeciesId, density: Real) -> Self {
-        self.fill_region(
+        let mut b = self;
+        b.scene.fills.push(Fill {
             species,
             density,
-            Vector::ZERO,
-            Vector::splat(Real::INFINITY),
-        )
+            min: None,
+            max: None,
+        });
+        b
     }
 
     /// Like [`fill`](Self::fill) but within the rectangle `[min, max)` (clipped to the box).
@@ -156,25 +112,26 @@ impl SimulationBuilder {
         max: Vector,
     ) -> Self {
         // An unbounded side ("to the box's edge") is stored as the largest finite value, so
-        // the configuration stays representable in a file; clipping to the box gives the same.
+        // the scene stays representable in a file; clipping to the box gives the same.
         let bound = Vector::splat(Real::MAX);
-        self.config.sources.push(Source::Fill {
+        self.scene.fills.push(Fill {
             species,
             density,
-            min: min.max(-bound),
-            max: max.min(bound),
+            min: Some(min.max(-bound)),
+            max: Some(max.min(bound)),
         });
         self
     }
 
-    /// Adds one particle; without a velocity it gets a Maxwell–Boltzmann draw at `kT`.
+    /// Adds one particle; without a velocity it gets a Maxwell–Boltzmann draw at `kT`. Single
+    /// particles are placed after every fill (their ids follow the fills').
     pub fn particle(
         mut self,
         species: SpeciesId,
         position: Vector,
         velocity: Option<Vector>,
     ) -> Self {
-        self.config.sources.push(Source::Particle {
+        self.scene.particles.push(PlacedParticle {
             id: None,
             species,
             position,
@@ -184,7 +141,7 @@ impl SimulationBuilder {
     }
 
     /// Adds one particle with an explicit stable id (ids must be unique; automatic ids are the
-    /// particle's position in the builder's call order). Restoring a saved state, or storing the
+    /// order of placement: fills, particles, cells, walls). Restoring a saved state, or storing the
     /// same particles in another order, keeps the trajectory: the noise is keyed by id.
     pub fn particle_with_id(
         mut self,
@@ -193,7 +150,7 @@ impl SimulationBuilder {
         position: Vector,
         velocity: Vector,
     ) -> Self {
-        self.config.sources.push(Source::Particle {
+        self.scene.particles.push(PlacedParticle {
             id: Some(id),
             species,
             position,
@@ -204,13 +161,13 @@ impl SimulationBuilder {
 
     /// A mean flow added to the initial velocities of every mobile particle (none by default).
     pub fn initial_flow(mut self, flow: InitialFlow) -> Self {
-        self.config.initial_flow = Some(flow);
+        self.scene.initial_flow = Some(flow);
         self
     }
 
     /// A body force on every mobile particle (none by default).
     pub fn body_force(mut self, force: BodyForce) -> Self {
-        self.config.body_force = Some(force);
+        self.scene.body_force = Some(force);
         self
     }
 
@@ -218,7 +175,7 @@ impl SimulationBuilder {
     /// config asks, the inside is filled with cytosol. Cells are placed after all fills and
     /// particles, in call order.
     pub fn cell(mut self, config: CellConfig) -> Self {
-        self.config.cells.push(config);
+        self.scene.cells.push(config);
         self
     }
 
@@ -228,20 +185,20 @@ impl SimulationBuilder {
     /// [`Error::ParticleOutsideBox`]. The wall particles are added after every other source (their
     /// ids follow), at the wall density, with the wall's velocity.
     pub fn walls(mut self, walls: Walls) -> Self {
-        self.config.walls = Some(walls);
+        self.scene.walls = Some(walls);
         self
     }
 
     /// Largest displacement per step, as a fraction of `r_c`, before the stability guard stops
     /// the run (default 0.25).
     pub fn max_displacement(mut self, fraction: Real) -> Self {
-        self.config.max_displacement = fraction;
+        self.scene.guard.max_displacement = fraction;
         self
     }
 
     /// Run the stability guard every `steps` steps (default 1; 0 switches it off).
     pub fn guard_interval(mut self, steps: u64) -> Self {
-        self.config.guard_interval = steps;
+        self.scene.guard.interval = steps;
         self
     }
 
@@ -250,7 +207,7 @@ impl SimulationBuilder {
     /// particle and a copy of the state every guarded step; without it an
     /// [`Error::Unstable`] still names the step, particle and quantity.
     pub fn keep_last_good_state(mut self, keep: bool) -> Self {
-        self.config.keep_last_good = keep;
+        self.scene.guard.keep_last_good = keep;
         self
     }
 
@@ -260,7 +217,7 @@ impl SimulationBuilder {
     /// computes the conservative virial of the current positions when asked: the same value,
     /// at the cost of a pair pass. Sampling the pressure every step, turn this on.
     pub fn track_virial(mut self, track: bool) -> Self {
-        self.config.track_virial = track;
+        self.scene.track_virial = track;
         self
     }
 
@@ -286,9 +243,9 @@ impl SimulationBuilder {
 
     /// Validates the scene and builds the simulation, with the forces of step 0 evaluated.
     pub fn build(self) -> Result<Simulation> {
-        let scene = Validated::new(&self.config)?;
+        let scene = Validated::new(&self.scene)?;
         let (particles, cells) =
-            placement::place(&self.config, &scene.domain, scene.walls.as_ref())?;
+            placement::place(&self.scene, &scene.domain, scene.walls.as_ref())?;
         let mut sim = self.assemble(scene, particles, cells)?;
         sim.system.rebuild_index();
         for f in &sim.forces {
@@ -311,10 +268,10 @@ impl SimulationBuilder {
     pub(crate) fn restore(
         self,
         particles: Particles,
-        cells: impl FnOnce(&Config) -> Result<Vec<Cell>>,
+        cells: impl FnOnce(&Scene) -> Result<Vec<Cell>>,
     ) -> Result<Simulation> {
-        let scene = Validated::new(&self.config)?;
-        let cells = cells(&self.config)?;
+        let scene = Validated::new(&self.scene)?;
+        let cells = cells(&self.scene)?;
         let mut sim = self.assemble(scene, particles, cells)?;
         sim.system.rebuild_index();
         sim.report = sim.compute_report(sim.system.integrator.dt)?;
@@ -331,7 +288,7 @@ impl SimulationBuilder {
         cells: Vec<Cell>,
     ) -> Result<Simulation> {
         let SimulationBuilder {
-            config,
+            scene: config,
             forces: user_forces,
             boundaries: user_boundaries,
             observers,
@@ -393,8 +350,8 @@ impl SimulationBuilder {
             species: config.species.clone(),
             inv_mass,
             kt: config.kt,
-            integrator: config.integrator,
-            seed: config.seed,
+            integrator: config.integrator(),
+            seed: Seed(config.seed),
             step: 0,
             particles,
             cells,
@@ -410,9 +367,9 @@ impl SimulationBuilder {
             forces,
             boundaries,
             observers,
-            max_displacement: config.max_displacement * config.cutoff,
-            guard_interval: config.guard_interval,
-            good: config.keep_last_good.then(GoodState::default),
+            max_displacement: config.guard.max_displacement * config.cutoff,
+            guard_interval: config.guard.interval,
+            good: config.guard.keep_last_good.then(GoodState::default),
             report: StabilityReport {
                 dt: 0.0,
                 density: 0.0,
@@ -421,7 +378,7 @@ impl SimulationBuilder {
             timings: Timings::default(),
             steps_taken: 0,
             needs_previous,
-            config,
+            scene: config,
         })
     }
 }
@@ -436,16 +393,17 @@ struct Validated {
 }
 
 impl Validated {
-    fn new(config: &Config) -> Result<Self> {
+    fn new(config: &Scene) -> Result<Self> {
         let domain = config
             .domain
             .ok_or_else(|| Error::invalid("domain", "none", "a simulation box is required"))?;
+        domain.validate()?;
         require_non_negative("kT", config.kt)?;
         require_positive("cutoff", config.cutoff)?;
-        config.integrator.validate()?;
+        config.integrator().validate()?;
         config.species.validate()?;
         domain.check_against_cutoff(config.cutoff)?;
-        require_positive("max_displacement", config.max_displacement)?;
+        require_positive("max_displacement", config.guard.max_displacement)?;
         if let Some(f) = &config.body_force {
             f.validate()?;
         }
@@ -474,7 +432,7 @@ impl Validated {
 }
 
 /// The interfaces of the scene's walls, after checking them against the box and the species.
-fn wall_geometry(config: &Config, domain: &Domain) -> Result<Option<WallGeometry>> {
+fn wall_geometry(config: &Scene, domain: &Domain) -> Result<Option<WallGeometry>> {
     let Some(w) = &config.walls else {
         return Ok(None);
     };
@@ -499,7 +457,7 @@ fn wall_geometry(config: &Config, domain: &Domain) -> Result<Option<WallGeometry
 impl std::fmt::Debug for SimulationBuilder {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("SimulationBuilder")
-            .field("config", &self.config)
+            .field("config", &self.scene)
             .field("forces", &self.forces)
             .field("boundaries", &self.boundaries)
             .field(
@@ -511,10 +469,21 @@ impl std::fmt::Debug for SimulationBuilder {
 }
 
 impl SimulationBuilder {
-    /// A builder holding `config` and no user parts.
-    pub(crate) fn from_config(config: Config) -> Self {
+    /// The scene the builder holds so far (its user parts are not part of it).
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// The scene the builder holds, without its user parts (forces, boundaries and observers
+    /// given to [`force`](Self::force), [`boundary`](Self::boundary), [`observer`](Self::observer)).
+    pub fn into_scene(self) -> Scene {
+        self.scene
+    }
+
+    /// A builder holding `scene` and no user parts.
+    pub(crate) fn from_scene(scene: Scene) -> Self {
         Self {
-            config,
+            scene,
             ..Self::default()
         }
     }

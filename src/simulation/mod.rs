@@ -29,7 +29,6 @@ mod placement;
 mod thermo;
 mod walls;
 
-pub(crate) use builder::Config;
 pub use builder::SimulationBuilder;
 
 use std::time::Instant;
@@ -62,7 +61,7 @@ pub struct Simulation {
     /// Whether a boundary reads the positions at the start of the step.
     pub(crate) needs_previous: bool,
     /// What the builder was told (for checkpoints).
-    pub(crate) config: Config,
+    pub(crate) scene: crate::scene::Scene,
 }
 
 impl std::fmt::Debug for Simulation {

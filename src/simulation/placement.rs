@@ -4,34 +4,16 @@
 
 use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
-use serde::{Deserialize, Serialize};
 
 use crate::boundary::{WallGeometry, Walls};
 use crate::cells::{Cell, CellConfig};
 use crate::domain::Domain;
 use crate::error::{Error, Result, require_positive};
 use crate::math::{Real, Vector};
-use crate::particles::{ParticleId, Particles, SpeciesId};
+use crate::particles::{ParticleId, Particles};
 use crate::species::SpeciesTable;
 
-use super::builder::Config;
-
-/// Where the builder's particles come from, in the order the calls were made (ids follow it).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub(crate) enum Source {
-    Fill {
-        species: SpeciesId,
-        density: Real,
-        min: Vector,
-        max: Vector,
-    },
-    Particle {
-        id: Option<ParticleId>,
-        species: SpeciesId,
-        position: Vector,
-        velocity: Option<Vector>,
-    },
-}
+use crate::scene::{Fill, PlacedParticle, Scene};
 
 /// What placing particles at build time reads and fills.
 struct Placement<'a> {
@@ -47,7 +29,13 @@ struct Placement<'a> {
     counter: u64,
 }
 
-fn add_source(source: &Source, ctx: &mut Placement<'_>) -> Result<()> {
+/// One source of particles: a fill or a single particle.
+enum Source<'a> {
+    Fill(&'a Fill),
+    Particle(&'a PlacedParticle),
+}
+
+fn add_source(source: Source<'_>, ctx: &mut Placement<'_>) -> Result<()> {
     let Placement {
         domain,
         walls,
@@ -60,17 +48,17 @@ fn add_source(source: &Source, ctx: &mut Placement<'_>) -> Result<()> {
     } = ctx;
     let (domain, walls, species, kt) = (*domain, *walls, *species, *kt);
     let mut next_id = |_: &Particles| fresh_id(counter);
-    match *source {
-        Source::Fill {
+    match source {
+        Source::Fill(&Fill {
             species: s,
             density,
             min,
             max,
-        } => {
+        }) => {
             let sp = species.get(s)?;
             require_positive("density", density)?;
-            let mut lo = min.max(Vector::ZERO);
-            let mut hi = max.min(domain.size());
+            let mut lo = min.unwrap_or(Vector::ZERO).max(Vector::ZERO);
+            let mut hi = max.map_or(domain.size(), |m| m.min(domain.size()));
             if let (Some(w), true) = (walls, sp.mobile) {
                 lo.y = lo.y.max(w.lower);
                 hi.y = hi.y.min(w.upper);
@@ -79,7 +67,7 @@ fn add_source(source: &Source, ctx: &mut Placement<'_>) -> Result<()> {
             if !(extent.x > 0.0 && extent.y > 0.0) {
                 return Err(Error::invalid(
                     "fill region",
-                    format!("[{min}, {max})"),
+                    format!("[{lo}, {hi})"),
                     "is empty or outside the box",
                 ));
             }
@@ -103,12 +91,12 @@ fn add_source(source: &Source, ctx: &mut Placement<'_>) -> Result<()> {
                     .for_each(|v| *v -= mean);
             }
         }
-        Source::Particle {
+        Source::Particle(&PlacedParticle {
             id,
             species: s,
             position,
             velocity,
-        } => {
+        }) => {
             let sp = species.get(s)?;
             let id = match id {
                 Some(id) => {
@@ -227,8 +215,9 @@ fn place_cell(k: usize, config: &CellConfig, ctx: &mut Placement<'_>) -> Result<
             reason: format!("membrane species `{}` is frozen", membrane.name),
         });
     }
-    let beads = config.placed_beads()?;
-    let model = config.model(kt)?;
+    let shape = config.shape.points()?;
+    let beads = config.place(&shape)?;
+    let model = config.model_of(&shape, kt)?;
     let size = domain.size();
     let [px, py] = domain.periodic_axes();
     for b in &beads {
@@ -334,7 +323,7 @@ fn maxwell(rng: &mut Xoshiro256PlusPlus, sd: Real) -> Vector {
 /// in call order, then the cells, then the wall particles; with the initial flow added and the
 /// predicted velocities allocated when the integrator needs them.
 pub(crate) fn place(
-    config: &Config,
+    config: &Scene,
     domain: &Domain,
     walls: Option<&WallGeometry>,
 ) -> Result<(Particles, Vec<Cell>)> {
@@ -343,14 +332,24 @@ pub(crate) fn place(
         walls,
         species: &config.species,
         kt: config.kt,
-        dt: config.integrator.dt,
+        dt: config.dt,
         cutoff: config.cutoff,
-        rng: Xoshiro256PlusPlus::seed_from_u64(config.seed.0),
+        rng: Xoshiro256PlusPlus::seed_from_u64(config.seed),
         particles: Particles::default(),
         counter: 0,
     };
-    for source in &config.sources {
-        add_source(source, &mut ctx)?;
+    for fill in &config.fills {
+        add_source(Source::Fill(fill), &mut ctx)?;
+    }
+    for (k, particle) in config.particles.iter().enumerate() {
+        if particle.id.is_some() && particle.velocity.is_none() {
+            return Err(Error::invalid(
+                "particle id",
+                format!("particles[{k}]"),
+                "an explicit id needs a velocity",
+            ));
+        }
+        add_source(Source::Particle(particle), &mut ctx)?;
     }
     let mut cells = Vec::with_capacity(config.cells.len());
     for (k, cell) in config.cells.iter().enumerate() {
@@ -379,7 +378,7 @@ pub(crate) fn place(
             }
         }
     }
-    if config.integrator.needs_prediction() {
+    if config.integrator().needs_prediction() {
         particles.predicted_velocity = particles.velocity.clone();
     }
     Ok((particles, cells))
@@ -388,7 +387,7 @@ pub(crate) fn place(
 /// The frozen particles of both walls, uniformly at random at the wall density (default: the
 /// first mobile fill's) with the wall's velocity.
 fn place_walls(
-    config: &Config,
+    config: &Scene,
     w: &Walls,
     g: &WallGeometry,
     domain: &Domain,
@@ -399,14 +398,10 @@ fn place_walls(
     let density = match w.density {
         Some(d) => d,
         None => config
-            .sources
+            .fills
             .iter()
-            .find_map(|s| match *s {
-                Source::Fill {
-                    species, density, ..
-                } if config.species.get(species).is_ok_and(|sp| sp.mobile) => Some(density),
-                _ => None,
-            })
+            .find(|f| config.species.get(f.species).is_ok_and(|sp| sp.mobile))
+            .map(|f| f.density)
             .ok_or_else(|| {
                 Error::invalid(
                     "wall density",

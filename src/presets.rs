@@ -1,5 +1,8 @@
-//! Ready-made scenes of the paper, built from the public builder so that examples, tests and
-//! benchmarks run the same physics.
+//! Ready-made scenes: the paper's, and the fluids they share. Each preset produces a
+//! [`Scene`] (plain data: inspect it, change it, write it as a file) and a builder from it, so
+//! that examples, tests and benchmarks run the same physics. [`PlasmaBox`] is a periodic box of
+//! plasma, [`ChannelCell`] the paper's channel with one cell, [`ShearCell`] a cell between
+//! moving walls, and [`deflation_scene`] the paper's membrane-only shape optimisation.
 //!
 //! [`ChannelCell`] is the paper's main scene (its Figures 3 and 4): a channel of height `H`
 //! (10 um) and length `L` (40 um) between walls of frozen particles, plasma driven by a body
@@ -18,7 +21,8 @@
 //! steps). Beads therefore weigh as much as a cytosol particle, `R`, unless told otherwise.
 //!
 //! **Membrane–fluid interaction.** Membrane beads (spacing `l0` = 0.24 r_c) meet plasma and
-//! cytosol with a weak repulsion `a =` [`MEMBRANE_FLUID_A`] and `gamma = 30`. The barrier, not the
+//! cytosol with a weak repulsion `a =` [`MEMBRANE_FLUID_A`] and `gamma =`
+//! [`MEMBRANE_FLUID_GAMMA`](defaults::MEMBRANE_FLUID_GAMMA). The barrier, not the
 //! repulsion, keeps the fluids apart; the repulsion only stops fluid piling up on the membrane,
 //! and being weak it leaves the pressures inside and outside nearly balanced (the area grows by
 //! a few per cent, docs/validation.md). At equal viscosities the friction is not limiting
@@ -31,6 +35,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::boundary::Walls;
 use crate::cells::{CellConfig, MembraneParams, Substeps};
+use crate::defaults;
 use crate::domain::Domain;
 use crate::dpd::kinetic_viscosity_2d;
 use crate::error::{Error, Result, require_positive};
@@ -38,6 +43,7 @@ use crate::forcing::{BodyForce, InitialFlow};
 use crate::math::{Real, Vector};
 use crate::membrane::{DeflationProtocol, MembraneTerm, UserTerm};
 use crate::particles::SpeciesId;
+use crate::scene::Scene;
 use crate::simulation::{Simulation, SimulationBuilder};
 use crate::species::{InteractionMatrix, PairParams, Species, SpeciesTable};
 
@@ -128,11 +134,7 @@ pub struct ChannelSpecies {
     pub wall: SpeciesId,
 }
 
-/// Conservative repulsion between membrane beads and fluid particles (kT / r_c). Small, so the
-/// pressures inside and outside the cell nearly balance, but not zero: without it fluid particles
-/// pile up on the membrane and the friction of many coincident pairs makes the bead unstable at
-/// dt = 0.01 (measured in the shear scene with unit-mass beads: bead speed growing 1.7x per step).
-pub const MEMBRANE_FLUID_A: Real = 5.0;
+pub use crate::defaults::MEMBRANE_FLUID_A;
 
 /// Plasma, cytosol (`R` times as viscous: `gamma_c = R gamma`, mass `R`), membrane beads (mass
 /// `bead_mass`, default `R`) and frozen walls, with the interaction matrix of the module docs.
@@ -152,7 +154,7 @@ pub fn fluids(
         wall: species.add(Species::frozen("wall")),
     };
     let fluid = PairParams::new(a, gamma);
-    let membrane_fluid = PairParams::new(MEMBRANE_FLUID_A, 30.0);
+    let membrane_fluid = PairParams::new(MEMBRANE_FLUID_A, defaults::MEMBRANE_FLUID_GAMMA);
     let m = InteractionMatrix::new()
         .with(s.plasma, s.plasma, fluid)
         .with(s.cytosol, s.cytosol, PairParams::new(a, r * gamma))
@@ -162,7 +164,11 @@ pub fn fluids(
         .with(s.membrane, s.cytosol, membrane_fluid)
         .with(s.wall, s.plasma, fluid)
         .with(s.wall, s.cytosol, fluid)
-        .with(s.wall, s.membrane, PairParams::new(a, 30.0))
+        .with(
+            s.wall,
+            s.membrane,
+            PairParams::new(a, defaults::MEMBRANE_FLUID_GAMMA),
+        )
         .with(s.wall, s.wall, PairParams::new(0.0, 0.0));
     Ok((species, s, m))
 }
@@ -267,6 +273,12 @@ impl ShearCell {
 
     /// Builds the scene (the cell at the centre of the channel) and returns its species.
     pub fn build(&self) -> Result<(Simulation, ChannelSpecies)> {
+        let (scene, s) = self.scene()?;
+        Ok((scene.builder().build()?, s))
+    }
+
+    /// The scene (the cell at the centre of the channel) and its species.
+    pub fn scene(&self) -> Result<(Scene, ChannelSpecies)> {
         require_positive("membrane_fluid_gamma", self.membrane_fluid_gamma)?;
         // A shear cell without springs has no perimeter and no tank-treading to measure; the
         // membrane model would leave a zero modulus out silently, so it is refused here.
@@ -299,7 +311,7 @@ impl ShearCell {
             .rotated(self.orientation_rad)
             .with_cytosol(s.cytosol, self.density)
             .with_params(self.membrane);
-        let sim = Simulation::builder()
+        let scene = Simulation::builder()
             .domain(domain)
             .species(species)
             .interactions(m)
@@ -314,8 +326,8 @@ impl ShearCell {
                 y_upper: t + self.height,
             })
             .cell(cell)
-            .build()?;
-        Ok((sim, s))
+            .into_scene();
+        Ok((scene, s))
     }
 }
 
@@ -382,6 +394,17 @@ impl ChannelCell {
     /// The builder of this scene (add observers or change options before `build()`), with its
     /// species. `shape` is the cell's bead shape (see [`cell_shape`](Self::cell_shape)).
     pub fn builder(&self, shape: Vec<Vector>) -> Result<(SimulationBuilder, ChannelSpecies)> {
+        let (scene, s) = self.scene_with(shape)?;
+        Ok((scene.builder(), s))
+    }
+
+    /// The scene with its species ([`cell_shape`](Self::cell_shape) as the cell's shape).
+    pub fn scene(&self) -> Result<(Scene, ChannelSpecies)> {
+        self.scene_with(self.cell_shape()?)
+    }
+
+    /// The scene with `shape` as the cell's bead shape, and its species.
+    pub fn scene_with(&self, shape: Vec<Vector>) -> Result<(Scene, ChannelSpecies)> {
         require_positive("viscosity_ratio", self.viscosity_ratio)?;
         require_positive("height", self.height)?;
         let (species, s, m) = fluids(self.a, self.gamma, self.viscosity_ratio, self.bead_mass)?;
@@ -411,12 +434,94 @@ impl ChannelCell {
                 y_upper: t + self.height,
             });
         }
-        Ok((b, s))
+        Ok((b.into_scene(), s))
     }
 
     /// Builds the scene.
     pub fn build(&self) -> Result<(Simulation, ChannelSpecies)> {
         let (b, s) = self.builder(self.cell_shape()?)?;
         Ok((b.build()?, s))
+    }
+}
+
+/// A periodic box of plasma at rest (or driven by a body force): the fluid of the paper's
+/// scenes alone, for its viscosity, temperature and pressure.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlasmaBox {
+    /// Box width (`r_c`).
+    pub width: Real,
+    /// Box height (`r_c`).
+    pub height: Real,
+    /// Number density (paper: 6).
+    pub density: Real,
+    /// Conservative repulsion (25).
+    pub a: Real,
+    /// Dissipation `gamma` (paper: 45).
+    pub gamma: Real,
+    /// Thermal energy.
+    pub kt: Real,
+    /// Time step.
+    pub dt: Real,
+    /// Groot–Warren `lambda`.
+    pub lambda: Real,
+    /// A body force (none by default).
+    pub body_force: Option<BodyForce>,
+    /// Noise seed.
+    pub seed: u64,
+}
+
+impl Default for PlasmaBox {
+    /// The paper's plasma in a 20 x 20 box.
+    fn default() -> Self {
+        Self {
+            width: 20.0,
+            height: 20.0,
+            density: defaults::PLASMA_DENSITY,
+            a: defaults::REPULSION_A,
+            gamma: defaults::PLASMA_GAMMA,
+            kt: defaults::KT,
+            dt: defaults::DT,
+            lambda: defaults::LAMBDA,
+            body_force: None,
+            seed: 0,
+        }
+    }
+}
+
+impl PlasmaBox {
+    /// The scene and its one species.
+    pub fn scene(&self) -> Result<(Scene, SpeciesId)> {
+        let mut species = SpeciesTable::new();
+        let plasma = species.add(Species::new("plasma"));
+        let mut b = Simulation::builder()
+            .domain(Domain::periodic(self.width, self.height)?)
+            .species(species)
+            .interactions(InteractionMatrix::uniform(PairParams::new(
+                self.a, self.gamma,
+            )))
+            .fill(plasma, self.density)
+            .kt(self.kt)
+            .dt(self.dt)
+            .lambda(self.lambda)
+            .seed(self.seed);
+        if let Some(f) = self.body_force {
+            b = b.body_force(f);
+        }
+        Ok((b.into_scene(), plasma))
+    }
+
+    /// Builds the box.
+    pub fn build(&self) -> Result<Simulation> {
+        self.scene()?.0.build()
+    }
+}
+
+/// The paper's shape optimisation (its Figure 2) as a scene: no particles, only the
+/// membrane-only [`DeflationProtocol`] (run with `scene.deflation`'s
+/// [`run`](DeflationProtocol::run)).
+pub fn deflation_scene(protocol: DeflationProtocol) -> Scene {
+    Scene {
+        deflation: Some(protocol),
+        ..Scene::default()
     }
 }
