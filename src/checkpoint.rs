@@ -288,20 +288,24 @@ fn rebuild_cells(config: &Scene, saved: Vec<CellState>) -> std::result::Result<V
     for (k, (c, s)) in config.cells.iter().zip(saved).enumerate() {
         let fail = |e: Error| format!("cell {k}: {e}");
         let mass = config.species.get(c.membrane).map_err(fail)?.mass;
-        let shape = c.shape.points().map_err(fail)?;
-        let model = c.model_of(&shape, config.kt).map_err(fail)?;
-        let beads = c.place(&shape).map_err(fail)?;
-        if s.beads.len() != beads.len() || s.membrane_force.len() != beads.len() {
+        // The saved rings must be the shapes' before a shape is resolved (a named shape runs
+        // its deflation, sized by its bead count).
+        let n = c.shape.beads();
+        if s.beads.len() != n || s.membrane_force.len() != n {
             return Err(format!(
-                "cell {k}: {} beads and {} membrane forces saved for a shape of {}",
+                "cell {k}: {} beads and {} membrane forces saved for a shape of {n}",
                 s.beads.len(),
                 s.membrane_force.len(),
-                beads.len()
             ));
         }
-        let mut cell =
-            Cell::from_config(c, &model, &beads, s.beads, s.cytosol_ids, config.dt, mass)
+        let shape = c.shape.points_within(&config.limits).map_err(fail)?;
+        let model = c.model_of(&shape, config.kt).map_err(fail)?;
+        let beads = c.place(&shape).map_err(fail)?;
+        let substeps =
+            Cell::substeps_for(k, c, &model, config.dt, mass, config.limits.max_substeps)
                 .map_err(fail)?;
+        let mut cell =
+            Cell::from_config(c, &model, &beads, s.beads, s.cytosol_ids, substeps).map_err(fail)?;
         cell.membrane_force = s.membrane_force;
         cells.push(cell);
     }

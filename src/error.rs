@@ -75,6 +75,50 @@ pub enum Error {
         reason: String,
     },
 
+    /// Two cells of a scene overlap: the second placement would remove the first cell's beads
+    /// and cytosol as fluid inside it.
+    #[error("cells {first} and {second} overlap: {reason}")]
+    CellOverlap {
+        /// Index of the earlier cell in builder order.
+        first: usize,
+        /// Index of the later cell.
+        second: usize,
+        /// Where they meet.
+        reason: String,
+    },
+
+    /// A size that input asks for exceeds its limit ([`crate::limits::Limits`]); nothing was
+    /// allocated for it.
+    #[error(
+        "{quantity}: the scene asks for {estimate}, more than the limit {limit} (raise \
+         `{setting}` in [limits] or with SimulationBuilder::limits if this is intended)"
+    )]
+    TooLarge {
+        /// What is counted, e.g. `"particles (fills, particles, beads, cytosol, walls)"`.
+        quantity: String,
+        /// The estimate from the scene (rounded up; `u64::MAX` for anything beyond).
+        estimate: u64,
+        /// The limit in force.
+        limit: u64,
+        /// The [`Limits`](crate::limits::Limits) field that sets it, e.g. `"max_particles"`.
+        setting: &'static str,
+    },
+
+    /// A state holds a NaN or infinite value where a finite one belongs (a checkpoint of it
+    /// could not be read back, so [`Simulation::save`](crate::Simulation::save) refuses it).
+    #[error("step {step}: {quantity} of particle {particle} is not finite ({value})")]
+    NonFiniteState {
+        /// The step of the state.
+        step: u64,
+        /// Stable id of the first particle (in id order) holding a non-finite value.
+        particle: ParticleId,
+        /// `"position"`, `"velocity"`, `"force"`, `"predicted velocity"`, `"membrane force"`,
+        /// `"last good position"`, ...
+        quantity: &'static str,
+        /// The value, formatted.
+        value: String,
+    },
+
     /// A run became numerically unstable. The state of the last good step stays readable.
     #[error("unstable at step {step}, particle {particle}: {quantity} = {value:e} ({hint})")]
     Unstable {
@@ -163,8 +207,22 @@ impl Error {
 }
 
 impl From<crate::membrane::MembraneError> for Error {
+    /// [`Error::Membrane`], but a membrane limit check is the crate's [`Error::TooLarge`].
     fn from(e: crate::membrane::MembraneError) -> Self {
-        Error::Membrane(e)
+        match e {
+            crate::membrane::MembraneError::TooLarge {
+                quantity,
+                estimate,
+                limit,
+                setting,
+            } => Error::TooLarge {
+                quantity,
+                estimate,
+                limit,
+                setting,
+            },
+            e => Error::Membrane(e),
+        }
     }
 }
 

@@ -38,6 +38,7 @@ pub mod forces;
 pub mod forcing;
 pub mod guard;
 pub mod integrator;
+pub mod limits;
 pub mod math;
 pub mod membrane;
 pub mod neighbors;
@@ -68,6 +69,7 @@ pub mod prelude {
     pub use crate::forces::{ExternalForce, Force};
     pub use crate::forcing::{BodyForce, InitialFlow};
     pub use crate::integrator::Integrator;
+    pub use crate::limits::Limits;
     pub use crate::math::{Real, Vector};
     pub use crate::membrane::{EnergyTerm, MembraneModel, check_gradient};
     pub use crate::observe::{BlockAverage, Observer};

@@ -166,6 +166,16 @@ impl Particles {
         &self.species
     }
 
+    /// Reserves room for `additional` more particles in every array that [`push`](Self::push)
+    /// fills (build time: the arrays are then allocated once, not doubled as they grow).
+    pub(crate) fn reserve(&mut self, additional: usize) {
+        self.position.reserve(additional);
+        self.velocity.reserve(additional);
+        self.force.reserve(additional);
+        self.id.reserve(additional);
+        self.species.reserve(additional);
+    }
+
     pub(crate) fn push(
         &mut self,
         id: ParticleId,

@@ -61,6 +61,7 @@ use crate::error::{Error, Result};
 use crate::forcing::{BodyForce, InitialFlow};
 use crate::guard::GuardSettings;
 use crate::integrator::VelocityVerlet;
+use crate::limits::Limits;
 use crate::math::{Real, Vector};
 use crate::membrane::DeflationProtocol;
 use crate::output::OutputSpec;
@@ -128,6 +129,9 @@ pub struct Scene {
     /// What a run writes (read by `examples/run_scene.rs` and [`crate::output`]).
     #[serde(default)]
     pub output: Option<OutputSpec>,
+    /// The sizes the scene may ask for ([`Limits`]; the defaults when left out).
+    #[serde(default)]
+    pub limits: Limits,
     /// Where the scene was read from (names the file in errors); not part of the file.
     #[serde(skip)]
     pub origin: Option<String>,
@@ -168,6 +172,7 @@ impl Default for Scene {
             guard: GuardSettings::default(),
             deflation: None,
             output: None,
+            limits: Limits::default(),
             origin: None,
         }
     }
@@ -270,11 +275,29 @@ impl Scene {
         Self::from_json_str_named(text, "<string>")
     }
 
-    /// Reads a scene file: `.json` is JSON, anything else TOML.
+    /// Reads a scene file: `.json` is JSON, anything else TOML. A file larger than the default
+    /// [`Limits::max_scene_bytes`] is refused before it is read (see
+    /// [`from_file_within`](Self::from_file_within)).
     pub fn from_file(path: impl AsRef<Path>) -> Result<Scene> {
+        Self::from_file_within(path, &Limits::default())
+    }
+
+    /// [`from_file`](Self::from_file) refusing files larger than `limits.max_scene_bytes`
+    /// with [`Error::TooLarge`] before reading them (parsing TOML takes about 30 bytes of
+    /// memory per byte of text).
+    pub fn from_file_within(path: impl AsRef<Path>, limits: &Limits) -> Result<Scene> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "read", e))?;
         let name = path.display().to_string();
+        let size = std::fs::metadata(path)
+            .map_err(|e| Error::io(path, "read", e))?
+            .len();
+        Limits::check(
+            format!("scene file `{name}` (bytes)"),
+            size as Real,
+            limits.max_scene_bytes,
+            "max_scene_bytes",
+        )?;
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "read", e))?;
         let mut scene = if path.extension().is_some_and(|e| e == "json") {
             Self::from_json_str_named(&text, &name)
         } else {
@@ -319,6 +342,37 @@ impl Scene {
         }
     }
 
+    /// The top-level keys in which `other` describes another simulation than `self`: every
+    /// field but [`origin`](Self::origin) and [`output`](Self::output) (what a run writes),
+    /// e.g. `["dt", "cells"]`. Empty if both build the same simulation.
+    pub fn differences(&self, other: &Scene) -> Vec<&'static str> {
+        let mut d = Vec::new();
+        let mut differs = |name: &'static str, same: bool| {
+            if !same {
+                d.push(name);
+            }
+        };
+        differs("domain", self.domain == other.domain);
+        differs("species", self.species == other.species);
+        differs("interactions", self.interactions == other.interactions);
+        differs("kt", self.kt.to_bits() == other.kt.to_bits());
+        differs("dt", self.dt.to_bits() == other.dt.to_bits());
+        differs("lambda", self.lambda.to_bits() == other.lambda.to_bits());
+        differs("cutoff", self.cutoff.to_bits() == other.cutoff.to_bits());
+        differs("seed", self.seed == other.seed);
+        differs("track_virial", self.track_virial == other.track_virial);
+        differs("fills", self.fills == other.fills);
+        differs("particles", self.particles == other.particles);
+        differs("body_force", self.body_force == other.body_force);
+        differs("initial_flow", self.initial_flow == other.initial_flow);
+        differs("walls", self.walls == other.walls);
+        differs("cells", self.cells == other.cells);
+        differs("guard", self.guard == other.guard);
+        differs("deflation", self.deflation == other.deflation);
+        differs("limits", self.limits == other.limits);
+        d
+    }
+
     /// The species id of `name`, if the scene has such a species.
     pub fn species_id(&self, name: &str) -> Option<SpeciesId> {
         self.species.find(name)
@@ -327,7 +381,12 @@ impl Scene {
 
 /// 1-based line and column of byte `offset` in `text`.
 fn line_column(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
+    // A parser's offset inside a multi-byte character counts from that character's start.
+    let mut end = offset.min(text.len());
+    while !text.is_char_boundary(end) {
+        end -= 1;
+    }
+    let before = &text[..end];
     let line = before.matches('\n').count() + 1;
     let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
     (line, column)

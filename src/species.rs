@@ -182,10 +182,23 @@ pub struct Interaction {
 }
 
 impl From<Vec<Interaction>> for InteractionMatrix {
+    /// The entries in order, a repeated pair taking the later parameters at the first one's
+    /// place (as [`InteractionMatrix::set`]), in time linear in the list (a file's list may be
+    /// long).
     fn from(entries: Vec<Interaction>) -> Self {
         let mut m = InteractionMatrix::new();
+        let mut at = std::collections::HashMap::new();
         for e in entries {
-            m.set(e.pair[0], e.pair[1], PairParams::new(e.a, e.gamma));
+            let (i, j) = (e.pair[0], e.pair[1]);
+            let key = (i.min(j), i.max(j));
+            let params = PairParams::new(e.a, e.gamma);
+            match at.get(&key) {
+                Some(&k) => m.entries[k] = (key, params),
+                None => {
+                    at.insert(key, m.entries.len());
+                    m.entries.push((key, params));
+                }
+            }
         }
         m
     }

@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::defaults;
 use crate::error::{Error, Result, require_positive};
+use crate::limits::Limits;
 use crate::math::{Real, Vector};
 use crate::membrane::{
     AreaTerm, BendingTerm, DeflationProtocol, MembraneModel, MembraneTerm, ModelTerm, SpringTerm,
@@ -147,12 +148,21 @@ impl CellShape {
         }
     }
 
-    /// The bead positions (`r_c`; a named shape runs its deflation).
+    /// The bead positions (`r_c`; a named shape runs its deflation), within the default
+    /// [`Limits`].
     pub fn points(&self) -> Result<Vec<Vector>> {
+        self.points_within(&Limits::default())
+    }
+
+    /// The bead positions, after checking the bead count against `limits.max_beads` and a
+    /// named shape's deflation against the schedule and work limits
+    /// ([`DeflationProtocol::check_limits`]).
+    pub fn points_within(&self, limits: &Limits) -> Result<Vec<Vector>> {
+        limits.check_beads("beads of a cell", self.beads() as Real)?;
         match self {
             CellShape::Points(p) => Ok(p.clone()),
             CellShape::Paper65 { beads } => DeflationProtocol::with_beads(*beads)
-                .run()?
+                .run_within(limits)?
                 .pop()
                 .map(|s| s.positions)
                 .ok_or_else(|| Error::invalid("beads", beads, "the deflation produced no shape")),
@@ -171,13 +181,17 @@ impl CellShape {
                     targets: vec![*reduced_area],
                     ..DeflationProtocol::with_beads(*beads)
                 };
-                protocol.run()?.pop().map(|s| s.positions).ok_or_else(|| {
-                    Error::invalid(
-                        "reduced_area",
-                        reduced_area,
-                        "the deflation produced no shape",
-                    )
-                })
+                protocol
+                    .run_within(limits)?
+                    .pop()
+                    .map(|s| s.positions)
+                    .ok_or_else(|| {
+                        Error::invalid(
+                            "reduced_area",
+                            reduced_area,
+                            "the deflation produced no shape",
+                        )
+                    })
             }
         }
     }

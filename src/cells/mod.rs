@@ -107,18 +107,17 @@ impl Cell {
     }
 
     /// The cell `config` describes, with the beads `bead_ids` placed at `beads` (ring order,
-    /// the placed shape) and the cytosol `cytosol_ids` (sorted), at step `dt` with bead mass
-    /// `mass`: its model, sub-steps and references, and zero membrane forces.
+    /// the placed shape) and the cytosol `cytosol_ids` (sorted), with `substeps` sub-steps
+    /// ([`substeps_for`](Self::substeps_for)): its model and references, and zero membrane
+    /// forces.
     pub(crate) fn from_config(
         config: &CellConfig,
         model: &MembraneModel,
         beads: &[Vector],
         bead_ids: Vec<ParticleId>,
         cytosol_ids: Vec<ParticleId>,
-        dt: Real,
-        mass: Real,
+        substeps: u32,
     ) -> Result<Cell> {
-        let substeps = Cell::substeps_for(config, model, dt, mass)?;
         let n = beads.len();
         Ok(Cell {
             beads: bead_ids,
@@ -145,28 +144,38 @@ impl Cell {
         }
     }
 
-    /// The number of sub-steps for `config` at `dt` with bead mass `mass`.
+    /// The number of sub-steps of cell `k` for `config` at `dt` with bead mass `mass`, at most
+    /// `max_substeps` ([`Limits::max_substeps`](crate::limits::Limits::max_substeps)).
     pub(crate) fn substeps_for(
+        k: usize,
         config: &CellConfig,
         model: &MembraneModel,
         dt: Real,
         mass: Real,
+        max_substeps: u64,
     ) -> Result<u32> {
-        match config.substeps {
-            Substeps::Fixed(0) => Err(Error::invalid("substeps", 0, "must be >= 1")),
-            Substeps::Fixed(n) => Ok(n),
+        let n = match config.substeps {
+            Substeps::Fixed(0) => return Err(Error::invalid("substeps", 0, "must be >= 1")),
+            Substeps::Fixed(n) => n as Real,
             Substeps::Auto => {
                 let n = (model.omega_max(mass) * dt / AUTO_SUBSTEP_PHASE).ceil();
-                if n.is_nan() || n > 1.0e6 {
+                if n.is_nan() {
                     return Err(Error::invalid(
                         "substeps",
                         n,
-                        "more than 10^6 sub-steps per step: dt or the moduli are out of any useful range",
+                        "the membrane's highest frequency is not a number",
                     ));
                 }
-                Ok(n.max(1.0) as u32)
+                n.max(1.0)
             }
-        }
+        };
+        crate::limits::Limits::check(
+            format!("membrane sub-steps per step of cell {k}"),
+            n,
+            max_substeps,
+            "max_substeps",
+        )?;
+        Ok(n as u32)
     }
 
     /// Evaluates the membrane forces at `pos` (ring order) into `self.membrane_force`.

@@ -111,6 +111,48 @@ pub enum MembraneError {
         /// The requested tolerance, in kT / r_c.
         tolerance: Real,
     },
+    /// A size the parameters ask for exceeds its [`Limits`](crate::limits::Limits) entry
+    /// (converted to [`Error::TooLarge`](crate::Error::TooLarge) by `?` into the crate's error).
+    #[error(
+        "{quantity}: the parameters ask for {estimate}, more than the limit {limit} (raise \
+         `{setting}` in [limits] if this is intended)"
+    )]
+    TooLarge {
+        /// What is counted.
+        quantity: String,
+        /// The estimate (rounded up; `u64::MAX` for anything beyond).
+        estimate: u64,
+        /// The limit in force.
+        limit: u64,
+        /// The `Limits` field that sets it.
+        setting: &'static str,
+    },
+}
+
+impl MembraneError {
+    /// The membrane form of a crate [`Error::TooLarge`](crate::Error::TooLarge) (other errors
+    /// cannot come from a limit check and are kept as their text in `quantity`).
+    pub(crate) fn from_limit(e: crate::Error) -> Self {
+        match e {
+            crate::Error::TooLarge {
+                quantity,
+                estimate,
+                limit,
+                setting,
+            } => MembraneError::TooLarge {
+                quantity,
+                estimate,
+                limit,
+                setting,
+            },
+            other => MembraneError::TooLarge {
+                quantity: other.to_string(),
+                estimate: 0,
+                limit: 0,
+                setting: "",
+            },
+        }
+    }
 }
 
 /// Validate that `value` is finite and strictly positive.

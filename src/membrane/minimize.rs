@@ -6,6 +6,7 @@ use super::error::{MembraneError, finite, non_negative, positive};
 use super::ring::{check_simple, regular_polygon};
 use super::shape::{ShapeDescriptors, describe};
 use super::term::EnergyTerm;
+use crate::limits::Limits;
 use crate::math::{Real, Vector};
 use rand::{RngExt, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -299,7 +300,56 @@ impl DeflationProtocol {
         Ok(())
     }
 
+    /// The number of relaxations of [`schedule`](Self::schedule), computed without building
+    /// it (as a real number: a tiny decrement asks for more than any integer type holds).
+    pub fn schedule_len(&self) -> Real {
+        let mut len = 1.0;
+        let mut current: Real = 1.0;
+        for &t in &self.targets {
+            let steps = ((current - t) / self.decrement - 1e-9).ceil().max(0.0);
+            len += steps.max(1.0);
+            current = t;
+        }
+        len
+    }
+
+    /// Checks the sizes the protocol asks for against `limits` before anything is allocated:
+    /// the beads ([`Limits::max_beads`]), the relaxations of the schedule
+    /// ([`Limits::max_schedule`]) and the minimiser's work at worst, `relaxations x
+    /// max_steps_per_stage x beads` bead-steps ([`Limits::max_minimizer_work`]). Call after
+    /// [`validate`](Self::validate) (the decrement must be positive).
+    pub fn check_limits(&self, limits: &Limits) -> Result<(), MembraneError> {
+        let beads = self.n_beads as Real;
+        limits
+            .check_beads("beads of the deflation protocol's ring", beads)
+            .map_err(MembraneError::from_limit)?;
+        let relaxations = self.schedule_len();
+        Limits::check(
+            format!(
+                "relaxations of the deflation schedule (targets {:?} in steps of {})",
+                self.targets, self.decrement
+            ),
+            relaxations,
+            limits.max_schedule,
+            "max_schedule",
+        )
+        .map_err(MembraneError::from_limit)?;
+        Limits::check(
+            format!(
+                "minimiser bead-steps of the deflation at worst ({relaxations} relaxations x {} \
+                 steps x {} beads)",
+                self.max_steps_per_stage, self.n_beads
+            ),
+            relaxations * self.max_steps_per_stage as Real * beads,
+            limits.max_minimizer_work,
+            "max_minimizer_work",
+        )
+        .map_err(MembraneError::from_limit)
+    }
+
     /// The sequence of area fractions relaxed at, each with whether it is a recorded target.
+    /// Its length is [`schedule_len`](Self::schedule_len); check it with
+    /// [`check_limits`](Self::check_limits) first.
     pub fn schedule(&self) -> Vec<(Real, bool)> {
         let mut out = vec![(1.0, false)];
         let mut current: Real = 1.0;
@@ -315,9 +365,21 @@ impl DeflationProtocol {
     }
 
     /// The perturbed initial circle (counterclockwise regular polygon with bond length `l0`,
-    /// centred at the origin, plus the seeded radial perturbation).
+    /// centred at the origin, plus the seeded radial perturbation), within the default
+    /// [`Limits::max_beads`].
     pub fn initial_ring(&self) -> Result<Vec<Vector>, MembraneError> {
         self.validate()?;
+        Limits::default()
+            .check_beads(
+                "beads of the deflation protocol's ring",
+                self.n_beads as Real,
+            )
+            .map_err(MembraneError::from_limit)?;
+        self.ring()
+    }
+
+    /// [`initial_ring`](Self::initial_ring) of a validated protocol whose limits are checked.
+    fn ring(&self) -> Result<Vec<Vector>, MembraneError> {
         let n = self.n_beads;
         let radius = self.l0() / (2.0 * (std::f64::consts::PI / n as Real).sin());
         let mut pos = regular_polygon(n, radius, Vector::ZERO, 0.0)?;
@@ -347,10 +409,18 @@ impl DeflationProtocol {
         Ok(m)
     }
 
-    /// Run the protocol; returns one [`DeflatedShape`] per target, in order.
+    /// Run the protocol within the default [`Limits`]; returns one [`DeflatedShape`] per
+    /// target, in order.
     pub fn run(&self) -> Result<Vec<DeflatedShape>, MembraneError> {
+        self.run_within(&Limits::default())
+    }
+
+    /// Run the protocol after checking its sizes against `limits`
+    /// ([`check_limits`](Self::check_limits)).
+    pub fn run_within(&self, limits: &Limits) -> Result<Vec<DeflatedShape>, MembraneError> {
         self.validate()?;
-        let mut pos = self.initial_ring()?;
+        self.check_limits(limits)?;
+        let mut pos = self.ring()?;
         let mut shapes = Vec::with_capacity(self.targets.len());
         let mut steps_since_record = 0;
         for (fraction, record) in self.schedule() {

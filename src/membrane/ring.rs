@@ -312,7 +312,7 @@ pub fn check_simple(pos: &[Vector]) -> Result<(), MembraneError> {
 }
 
 /// Whether closed segments p1-p2 and q1-q2 share at least one point.
-fn segments_touch(p1: Vector, p2: Vector, q1: Vector, q2: Vector) -> bool {
+pub(crate) fn segments_touch(p1: Vector, p2: Vector, q1: Vector, q2: Vector) -> bool {
     let d1 = cross(p2 - p1, q1 - p1);
     let d2 = cross(p2 - p1, q2 - p1);
     let d3 = cross(q2 - q1, p1 - q1);

@@ -15,6 +15,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result, require_positive};
+use crate::limits::Limits;
 use crate::math::Real;
 use crate::particles::{Particles, SpeciesId};
 use crate::simulation::Simulation;
@@ -57,13 +58,34 @@ pub struct ChannelProfile {
 
 impl ChannelProfile {
     /// Profiles of `species` over `y in [y_min, y_max)` of a box `width` long in x, in bins of
-    /// `1 / bins_per_length` (`r_c`; the paper uses 4 bins per `r_c`), rounded to a whole number.
+    /// `1 / bins_per_length` (`r_c`; the paper uses 4 bins per `r_c`), rounded to a whole number,
+    /// at most the default [`Limits::max_bins`].
     pub fn new(
         species: SpeciesId,
         y_min: Real,
         y_max: Real,
         width: Real,
         bins_per_length: Real,
+    ) -> Result<Self> {
+        Self::new_within(
+            species,
+            y_min,
+            y_max,
+            width,
+            bins_per_length,
+            &Limits::default(),
+        )
+    }
+
+    /// [`new`](Self::new) with the bins checked against `limits` (e.g. a simulation's,
+    /// [`Simulation::limits`](crate::Simulation::limits)).
+    pub fn new_within(
+        species: SpeciesId,
+        y_min: Real,
+        y_max: Real,
+        width: Real,
+        bins_per_length: Real,
+        limits: &Limits,
     ) -> Result<Self> {
         require_positive("profile bins per length", bins_per_length)?;
         require_positive("profile width", width)?;
@@ -74,7 +96,9 @@ impl ChannelProfile {
                 "must be a finite, non-empty interval",
             ));
         }
-        let bins = ((y_max - y_min) * bins_per_length).round().max(1.0) as usize;
+        let bins = ((y_max - y_min) * bins_per_length).round().max(1.0);
+        limits.check_bins("bins of a channel profile", bins)?;
+        let bins = bins as usize;
         Ok(Self {
             species,
             y_min,

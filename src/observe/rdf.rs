@@ -4,6 +4,7 @@
 //! distance in `[r, r + dr)` per sample, averaged over samples; `g = 1` for an ideal gas.
 
 use crate::domain::Domain;
+use crate::limits::Limits;
 use crate::math::{Real, Vector};
 use crate::neighbors::{CellGrid, CellList};
 use crate::pairs::traversal::visit_pairs;
@@ -27,8 +28,21 @@ pub struct RadialDistribution {
 }
 
 impl RadialDistribution {
-    /// `bins` bins on `[0, r_max)` over `domain` (`r_max` at most half the smallest box side).
+    /// `bins` bins on `[0, r_max)` over `domain` (`r_max` at most half the smallest box side),
+    /// at most the default [`Limits::max_bins`], on a grid of cells of side `r_max` of at most
+    /// [`Limits::max_grid_cells`].
     pub fn new(domain: &Domain, r_max: Real, bins: usize) -> crate::Result<Self> {
+        Self::new_within(domain, r_max, bins, &Limits::default())
+    }
+
+    /// [`new`](Self::new) with the bins and the grid checked against `limits` (e.g. a
+    /// simulation's, [`Simulation::limits`](crate::Simulation::limits)).
+    pub fn new_within(
+        domain: &Domain,
+        r_max: Real,
+        bins: usize,
+        limits: &Limits,
+    ) -> crate::Result<Self> {
         let half = 0.5 * domain.size().min_element();
         if !(r_max > 0.0 && r_max <= half) {
             return Err(crate::Error::invalid(
@@ -40,13 +54,20 @@ impl RadialDistribution {
         if bins == 0 {
             return Err(crate::Error::invalid("bins", bins, "must be > 0"));
         }
+        limits.check_bins("bins of a radial distribution", bins as Real)?;
+        let grid = CellGrid::new(domain, r_max);
+        let (nx, ny) = grid.dims();
+        limits.check_grid_cells(
+            format!("grid cells of a radial distribution ({nx} x {ny} of side {r_max})"),
+            nx as Real * ny as Real,
+        )?;
         Ok(Self {
             r_max,
             bins: vec![0; bins],
             samples: 0,
             particles: 0,
             area: domain.area(),
-            cells: CellList::new(CellGrid::new(domain, r_max)),
+            cells: CellList::new(grid),
             scratch: Particles::default(),
             schedule: Schedule::default(),
         })

@@ -25,6 +25,7 @@ use serde::{Deserialize, Serialize};
 use crate::domain::Domain;
 use crate::dpd::{DpdPairForces, conservative_dissipative_force};
 use crate::error::{Error, Result, require_positive};
+use crate::limits::Limits;
 use crate::math::{Real, Vector};
 use crate::neighbors::CellList;
 use crate::pairs::traversal::visit_pairs;
@@ -62,8 +63,21 @@ pub struct ShearStressProfile {
 
 impl ShearStressProfile {
     /// A profile over `y in [y_min, y_max)` of a box `width` long in x, in bins of
-    /// `1 / bins_per_length` (`r_c`), rounded to a whole number of bins.
+    /// `1 / bins_per_length` (`r_c`), rounded to a whole number of bins, at most the default
+    /// [`Limits::max_bins`].
     pub fn new(y_min: Real, y_max: Real, width: Real, bins_per_length: Real) -> Result<Self> {
+        Self::new_within(y_min, y_max, width, bins_per_length, &Limits::default())
+    }
+
+    /// [`new`](Self::new) with the bins checked against `limits` (e.g. a simulation's,
+    /// [`Simulation::limits`](crate::Simulation::limits)).
+    pub fn new_within(
+        y_min: Real,
+        y_max: Real,
+        width: Real,
+        bins_per_length: Real,
+        limits: &Limits,
+    ) -> Result<Self> {
         require_positive("stress bins per length", bins_per_length)?;
         require_positive("stress profile width", width)?;
         if !(y_min.is_finite() && y_max.is_finite() && y_max > y_min) {
@@ -73,7 +87,9 @@ impl ShearStressProfile {
                 "must be a finite, non-empty interval",
             ));
         }
-        let bins = ((y_max - y_min) * bins_per_length).round().max(1.0) as usize;
+        let bins = ((y_max - y_min) * bins_per_length).round().max(1.0);
+        limits.check_bins("bins of a shear-stress profile", bins)?;
+        let bins = bins as usize;
         Ok(Self {
             y_min,
             bin_width: (y_max - y_min) / bins as Real,

@@ -69,6 +69,12 @@ impl Simulation {
         &self.scene
     }
 
+    /// The limits the scene was built within (for observers sized by the same ones, e.g.
+    /// [`ChannelProfile::new_within`](crate::observe::ChannelProfile::new_within)).
+    pub fn limits(&self) -> &crate::limits::Limits {
+        &self.scene.limits
+    }
+
     /// The names of the forces of the step, in evaluation order.
     pub fn force_names(&self) -> Vec<&'static str> {
         self.forces.iter().map(|f| f.name()).collect()

@@ -2,7 +2,7 @@
 //! that validates the scene and assembles the parts of its step.
 
 use super::Simulation;
-use super::placement;
+use super::{estimate, placement};
 use crate::boundary::{
     Boundary, MembraneBarrier, NearWallForce, PeriodicWrap, WallBounceBack, WallGeometry, Walls,
 };
@@ -16,6 +16,7 @@ use crate::forces::{BodyForcing, DpdForce, Force, MembraneForces};
 use crate::forcing::{BodyForce, InitialFlow};
 use crate::guard::{GoodState, StabilityReport};
 use crate::integrator::GrootWarren;
+use crate::limits::Limits;
 use crate::math::{Real, Vector};
 use crate::neighbors::{CellGrid, CellList};
 use crate::observe::Observer;
@@ -36,9 +37,6 @@ pub struct SimulationBuilder {
     boundaries: Vec<Box<dyn Boundary>>,
     observers: Vec<Box<dyn Observer>>,
 }
-
-/// Most cells the pair search may use (4 bytes each, and cell indices fit an `i32`).
-pub(crate) const MAX_CELLS: usize = 1 << 28;
 
 impl SimulationBuilder {
     /// The simulation box (required).
@@ -221,6 +219,21 @@ impl SimulationBuilder {
         self
     }
 
+    /// The limits on what the scene may allocate (default [`Limits::default`]): every count
+    /// the scene sizes is estimated and checked against them before anything is allocated
+    /// ([`Error::TooLarge`]; see [`crate::limits`]).
+    pub fn limits(mut self, limits: Limits) -> Self {
+        self.scene.limits = limits;
+        self
+    }
+
+    /// The most particles the scene may hold (default 50 million, about 5 GB); shorthand for
+    /// [`limits`](Self::limits) with [`Limits::max_particles`] changed.
+    pub fn max_particles(mut self, n: u64) -> Self {
+        self.scene.limits.max_particles = n;
+        self
+    }
+
     /// Adds a force to the step, after the built-in ones (see [`crate::forces::Force`]).
     pub fn force(mut self, force: impl Force) -> Self {
         self.forces.push(Box::new(force));
@@ -244,8 +257,16 @@ impl SimulationBuilder {
     /// Validates the scene and builds the simulation, with the forces of step 0 evaluated.
     pub fn build(self) -> Result<Simulation> {
         let scene = Validated::new(&self.scene)?;
-        let (particles, cells) =
-            placement::place(&self.scene, &scene.domain, scene.walls.as_ref())?;
+        let walls = scene.walls.as_ref();
+        let resolved = placement::resolve_cells(&self.scene, &scene.domain, walls)?;
+        let estimate = estimate::check(&self.scene, &scene.domain, walls, &scene.dpd, &resolved)?;
+        let (particles, cells) = placement::place(
+            &self.scene,
+            &scene.domain,
+            walls,
+            resolved,
+            estimate.particles as usize,
+        )?;
         let mut sim = self.assemble(scene, particles, cells)?;
         sim.system.rebuild_index();
         for f in &sim.forces {
@@ -394,6 +415,18 @@ struct Validated {
 
 impl Validated {
     fn new(config: &Scene) -> Result<Self> {
+        let limits = &config.limits;
+        limits.validate()?;
+        Limits::check(
+            "species",
+            config.species.len() as Real,
+            limits.max_species,
+            "max_species",
+        )?;
+        if let Some(d) = &config.deflation {
+            d.validate()?;
+            d.check_limits(limits)?;
+        }
         let domain = config
             .domain
             .ok_or_else(|| Error::invalid("domain", "none", "a simulation box is required"))?;
@@ -411,17 +444,16 @@ impl Validated {
         let table = config.interactions.resolve(&config.species, config.kt)?;
         let dpd = DpdPairForces::new(table, config.cutoff, config.kt);
         let grid = CellGrid::new(&domain, config.cutoff);
-        if grid.cell_count() > MAX_CELLS {
-            return Err(Error::invalid(
-                "domain",
-                format!("{} x {}", domain.size().x, domain.size().y),
-                format!(
-                    "needs {} cells of side r_c = {} for the pair search; at most {MAX_CELLS}",
-                    grid.cell_count(),
-                    config.cutoff
-                ),
-            ));
-        }
+        let (nx, ny) = grid.dims();
+        limits.check_grid_cells(
+            format!(
+                "pair-search grid cells ({nx} x {ny} of side r_c = {} in a {} x {} box)",
+                config.cutoff,
+                domain.size().x,
+                domain.size().y
+            ),
+            nx as Real * ny as Real,
+        )?;
         Ok(Self {
             domain,
             walls,
@@ -444,6 +476,11 @@ fn wall_geometry(config: &Scene, domain: &Domain) -> Result<Option<WallGeometry>
         ));
     }
     w.validate(domain.size().y, config.cutoff)?;
+    if let Some(f) = &w.adaptive_force {
+        config
+            .limits
+            .check_bins("bins of the adaptive wall force", f.bins as Real)?;
+    }
     if config.species.get(w.species)?.mobile {
         return Err(Error::invalid(
             "wall species",

@@ -25,6 +25,7 @@
 
 mod access;
 mod builder;
+mod estimate;
 mod placement;
 mod thermo;
 mod walls;

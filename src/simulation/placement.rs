@@ -10,6 +10,7 @@ use crate::cells::{Cell, CellConfig};
 use crate::domain::Domain;
 use crate::error::{Error, Result, require_positive};
 use crate::math::{Real, Vector};
+use crate::membrane::MembraneModel;
 use crate::particles::{ParticleId, Particles};
 use crate::species::SpeciesTable;
 
@@ -21,8 +22,6 @@ struct Placement<'a> {
     walls: Option<&'a WallGeometry>,
     species: &'a SpeciesTable,
     kt: Real,
-    dt: Real,
-    cutoff: Real,
     rng: Xoshiro256PlusPlus,
     particles: Particles,
     /// The next automatic particle id.
@@ -49,29 +48,12 @@ fn add_source(source: Source<'_>, ctx: &mut Placement<'_>) -> Result<()> {
     let (domain, walls, species, kt) = (*domain, *walls, *species, *kt);
     let mut next_id = |_: &Particles| fresh_id(counter);
     match source {
-        Source::Fill(&Fill {
-            species: s,
-            density,
-            min,
-            max,
-        }) => {
+        Source::Fill(fill) => {
+            let s = fill.species;
             let sp = species.get(s)?;
-            require_positive("density", density)?;
-            let mut lo = min.unwrap_or(Vector::ZERO).max(Vector::ZERO);
-            let mut hi = max.map_or(domain.size(), |m| m.min(domain.size()));
-            if let (Some(w), true) = (walls, sp.mobile) {
-                lo.y = lo.y.max(w.lower);
-                hi.y = hi.y.min(w.upper);
-            }
-            let extent = hi - lo;
-            if !(extent.x > 0.0 && extent.y > 0.0) {
-                return Err(Error::invalid(
-                    "fill region",
-                    format!("[{lo}, {hi})"),
-                    "is empty or outside the box",
-                ));
-            }
-            let count = (density * extent.x * extent.y).round() as usize;
+            let (lo, extent, count) = fill_region(fill, domain, walls, species)?;
+            // The estimate checked `count` against the limits before anything was placed.
+            let count = count as usize;
             let first = particles.len();
             let sd = (kt / sp.mass).sqrt();
             for p in jittered_lattice(lo, extent, count, rng) {
@@ -153,6 +135,45 @@ fn add_source(source: Source<'_>, ctx: &mut Placement<'_>) -> Result<()> {
     Ok(())
 }
 
+/// The region `[lo, lo + extent)` a fill covers (clipped to the box, and for a mobile species
+/// to the fluid region of the walls) and its particle count `round(density * area)`, as a real
+/// number (the estimate compares it with the limits before it becomes a count).
+pub(crate) fn fill_region(
+    fill: &Fill,
+    domain: &Domain,
+    walls: Option<&WallGeometry>,
+    species: &SpeciesTable,
+) -> Result<(Vector, Vector, Real)> {
+    let sp = species.get(fill.species)?;
+    require_positive("density", fill.density)?;
+    let mut lo = fill.min.unwrap_or(Vector::ZERO).max(Vector::ZERO);
+    let mut hi = fill.max.map_or(domain.size(), |m| m.min(domain.size()));
+    if let (Some(w), true) = (walls, sp.mobile) {
+        lo.y = lo.y.max(w.lower);
+        hi.y = hi.y.min(w.upper);
+    }
+    let extent = hi - lo;
+    if !(extent.x > 0.0 && extent.y > 0.0) {
+        return Err(Error::invalid(
+            "fill region",
+            format!("[{lo}, {hi})"),
+            "is empty or outside the box",
+        ));
+    }
+    Ok((lo, extent, (fill.density * extent.x * extent.y).round()))
+}
+
+/// The nodes of the grid [`jittered_lattice`] draws `count` points from (its one allocation
+/// beyond the particles), as a real number: `nx = ceil(sqrt(count Lx / Ly))` columns of
+/// `ceil(count / nx)` nodes.
+pub(crate) fn lattice_nodes(count: Real, extent: Vector) -> Real {
+    if count <= 0.0 {
+        return 0.0;
+    }
+    let nx = (count * extent.x / extent.y).sqrt().ceil().max(1.0);
+    nx * (count / nx).ceil()
+}
+
 /// `count` points in the rectangle `[lo, lo + extent)`: a random subset of the nodes of a grid
 /// with at least `count` nodes, each jittered by up to 30 % of the spacing. Unlike uniform random
 /// points this leaves no nearly coincident pairs, whose stiff start would need a smaller dt.
@@ -194,20 +215,39 @@ fn fresh_id(counter: &mut u64) -> Result<ParticleId> {
     Ok(id)
 }
 
-/// Places cell `k`: beads, removal of the fluid inside, cytosol fill.
-fn place_cell(k: usize, config: &CellConfig, ctx: &mut Placement<'_>) -> Result<Cell> {
-    let Placement {
-        domain,
-        walls,
-        species,
-        kt,
-        dt,
-        cutoff,
-        rng,
-        particles,
-        counter,
-    } = ctx;
-    let (domain, walls, species, kt, dt, cutoff) = (*domain, *walls, *species, *kt, *dt, *cutoff);
+/// A cell of the scene resolved before anything is placed: its beads in the box frame (not
+/// wrapped, ring order), its model, sub-steps and cytosol count, all checked.
+pub(crate) struct ResolvedCell {
+    /// Bead positions in the box frame, continuous around the centroid.
+    pub beads: Vec<Vector>,
+    model: MembraneModel,
+    /// Membrane sub-steps per fluid step.
+    pub substeps: u32,
+    /// Lower and upper corner of the beads' bounding box.
+    lo: Vector,
+    hi: Vector,
+    /// Cytosol particles to place inside, `round(density * area)`.
+    pub cytosol: usize,
+}
+
+impl ResolvedCell {
+    /// The membrane model.
+    pub fn model(&self) -> &MembraneModel {
+        &self.model
+    }
+}
+
+/// Resolves cell `k`: its shape within the scene's limits, placed at its centroid and
+/// orientation, checked against the box, the walls and its own periodic images; its model,
+/// sub-steps and cytosol count.
+fn resolve_cell(
+    k: usize,
+    config: &CellConfig,
+    scene: &Scene,
+    domain: &Domain,
+    walls: Option<&WallGeometry>,
+) -> Result<ResolvedCell> {
+    let species = &scene.species;
     let membrane = species.get(config.membrane)?;
     if !membrane.mobile {
         return Err(Error::CellPlacement {
@@ -215,15 +255,31 @@ fn place_cell(k: usize, config: &CellConfig, ctx: &mut Placement<'_>) -> Result<
             reason: format!("membrane species `{}` is frozen", membrane.name),
         });
     }
-    let shape = config.shape.points()?;
+    if !config.centroid.is_finite() || !config.orientation_rad.is_finite() {
+        return Err(Error::CellPlacement {
+            cell: k,
+            reason: format!(
+                "centroid ({}, {}) and orientation {} must be finite",
+                config.centroid.x, config.centroid.y, config.orientation_rad
+            ),
+        });
+    }
+    let shape = config.shape.points_within(&scene.limits)?;
     let beads = config.place(&shape)?;
-    let model = config.model_of(&shape, kt)?;
+    let model = config.model_of(&shape, scene.kt)?;
     let size = domain.size();
     let [px, py] = domain.periodic_axes();
     for b in &beads {
-        let outside_x = !px && !(0.0..size.x).contains(&b.x);
-        let outside_y = !py && !(0.0..size.y).contains(&b.y);
-        if outside_x || outside_y || !b.is_finite() {
+        // Along a periodic axis the beads are wrapped; one box length either side keeps the
+        // wrap exact and the cell's frame next to the box.
+        let outside = |x: Real, l: Real, periodic: bool| {
+            if periodic {
+                !(-l..2.0 * l).contains(&x)
+            } else {
+                !(0.0..l).contains(&x)
+            }
+        };
+        if outside(b.x, size.x, px) || outside(b.y, size.y, py) || !b.is_finite() {
             return Err(Error::CellPlacement {
                 cell: k,
                 reason: format!("bead at ({}, {}) lies outside the box", b.x, b.y),
@@ -243,7 +299,7 @@ fn place_cell(k: usize, config: &CellConfig, ctx: &mut Placement<'_>) -> Result<
             ),
         });
     }
-    if (px && extent.x + cutoff >= size.x) || (py && extent.y + cutoff >= size.y) {
+    if (px && extent.x + scene.cutoff >= size.x) || (py && extent.y + scene.cutoff >= size.y) {
         return Err(Error::CellPlacement {
             cell: k,
             reason: format!(
@@ -253,6 +309,144 @@ fn place_cell(k: usize, config: &CellConfig, ctx: &mut Placement<'_>) -> Result<
             ),
         });
     }
+    let mut cytosol = 0;
+    if let Some(c) = config.cytosol {
+        species.get(c.species)?;
+        require_positive("cytosol density", c.density)?;
+        let area = crate::membrane::ring::signed_area(&beads)?;
+        let count = (c.density * area).round();
+        scene
+            .limits
+            .check_particles(format!("cytosol particles of cell {k}"), count)?;
+        cytosol = count as usize;
+    }
+    let substeps = Cell::substeps_for(
+        k,
+        config,
+        &model,
+        scene.dt,
+        membrane.mass,
+        scene.limits.max_substeps,
+    )?;
+    Ok(ResolvedCell {
+        beads,
+        model,
+        substeps,
+        lo,
+        hi,
+        cytosol,
+    })
+}
+
+/// Every cell of the scene resolved ([`ResolvedCell`]), in order, and checked against the
+/// earlier ones: two overlapping cells are [`Error::CellOverlap`] (placing the second would
+/// remove the first one's beads and cytosol as fluid inside it).
+pub(crate) fn resolve_cells(
+    scene: &Scene,
+    domain: &Domain,
+    walls: Option<&WallGeometry>,
+) -> Result<Vec<ResolvedCell>> {
+    let mut cells: Vec<ResolvedCell> = Vec::with_capacity(scene.cells.len());
+    for (k, config) in scene.cells.iter().enumerate() {
+        let cell = resolve_cell(k, config, scene, domain, walls)?;
+        for (j, earlier) in cells.iter().enumerate() {
+            if let Some(reason) = overlap(earlier, &cell, domain) {
+                return Err(Error::CellOverlap {
+                    first: j,
+                    second: k,
+                    reason,
+                });
+            }
+        }
+        cells.push(cell);
+    }
+    Ok(cells)
+}
+
+/// Where cells `a` and `b` overlap (a bead of one inside the other, or two membrane segments
+/// crossing), in any periodic image of `b` next to `a`; `None` if they do not.
+fn overlap(a: &ResolvedCell, b: &ResolvedCell, domain: &Domain) -> Option<String> {
+    use crate::cells::geometry::point_in_polygon;
+    let size = domain.size();
+    let [px, py] = domain.periodic_axes();
+    let shifts = |periodic: bool, l: Real| {
+        if periodic {
+            vec![-l, 0.0, l]
+        } else {
+            vec![0.0]
+        }
+    };
+    let boxes_meet = |lo1: Vector, hi1: Vector, lo2: Vector, hi2: Vector| {
+        lo1.x <= hi2.x && lo2.x <= hi1.x && lo1.y <= hi2.y && lo2.y <= hi1.y
+    };
+    for sx in shifts(px, size.x) {
+        for sy in shifts(py, size.y) {
+            let shift = Vector::new(sx, sy);
+            if !boxes_meet(a.lo, a.hi, b.lo + shift, b.hi + shift) {
+                continue;
+            }
+            let image: Vec<Vector> = b.beads.iter().map(|&p| p + shift).collect();
+            if let Some(m) = image.iter().position(|&p| point_in_polygon(&a.beads, p)) {
+                return Some(format!(
+                    "bead {m} of the second at ({}, {}) lies inside the first",
+                    image[m].x, image[m].y
+                ));
+            }
+            if let Some(m) = a.beads.iter().position(|&p| point_in_polygon(&image, p)) {
+                return Some(format!(
+                    "bead {m} of the first at ({}, {}) lies inside the second",
+                    a.beads[m].x, a.beads[m].y
+                ));
+            }
+            let (na, nb) = (a.beads.len(), image.len());
+            for i in 0..na {
+                let (p1, p2) = (a.beads[i], a.beads[(i + 1) % na]);
+                let (lo, hi) = (p1.min(p2), p1.max(p2));
+                if !boxes_meet(lo, hi, b.lo + shift, b.hi + shift) {
+                    continue;
+                }
+                for j in 0..nb {
+                    let (q1, q2) = (image[j], image[(j + 1) % nb]);
+                    if crate::membrane::ring::segments_touch(p1, p2, q1, q2) {
+                        return Some(format!(
+                            "bond {i} of the first crosses bond {j} of the second near ({}, {})",
+                            p1.x, p1.y
+                        ));
+                    }
+                }
+            }
+        }
+    }
+    None
+}
+
+/// Places cell `k` resolved as `cell`: removal of the fluid inside, beads, cytosol fill.
+fn place_cell(
+    k: usize,
+    config: &CellConfig,
+    cell: ResolvedCell,
+    ctx: &mut Placement<'_>,
+) -> Result<Cell> {
+    let Placement {
+        domain,
+        species,
+        kt,
+        rng,
+        particles,
+        counter,
+        ..
+    } = ctx;
+    let (domain, species, kt) = (*domain, *species, *kt);
+    let membrane = species.get(config.membrane)?;
+    let ResolvedCell {
+        beads,
+        model,
+        substeps,
+        lo,
+        hi,
+        cytosol: count,
+    } = cell;
+    let extent = hi - lo;
     // The cell's frame: points are brought next to the cell before the inside test.
     let centre = config.centroid;
     let local = |p: Vector| centre + domain.minimum_image(p - centre);
@@ -275,12 +469,9 @@ fn place_cell(k: usize, config: &CellConfig, ctx: &mut Placement<'_>) -> Result<
         );
         bead_ids.push(id);
     }
-    let mut cytosol_ids = Vec::new();
+    let mut cytosol_ids = Vec::with_capacity(count);
     if let Some(c) = config.cytosol {
         let sp = species.get(c.species)?;
-        require_positive("cytosol density", c.density)?;
-        let area = crate::membrane::ring::signed_area(&beads)?;
-        let count = (c.density * area).round() as usize;
         let mut placed = 0;
         let mut tries = 0usize;
         while placed < count {
@@ -307,7 +498,7 @@ fn place_cell(k: usize, config: &CellConfig, ctx: &mut Placement<'_>) -> Result<
         }
     }
     cytosol_ids.sort_unstable();
-    Cell::from_config(config, &model, &beads, bead_ids, cytosol_ids, dt, mass)
+    Cell::from_config(config, &model, &beads, bead_ids, cytosol_ids, substeps)
 }
 
 /// A 2-D Maxwell–Boltzmann velocity of standard deviation `sd` per component (Box–Muller).
@@ -322,20 +513,24 @@ fn maxwell(rng: &mut Xoshiro256PlusPlus, sd: Real) -> Vector {
 /// Every particle and cell of the scene `config` describes, in id order: the builder's sources
 /// in call order, then the cells, then the wall particles; with the initial flow added and the
 /// predicted velocities allocated when the integrator needs them.
+/// `resolved` are the scene's cells from [`resolve_cells`] and `expected` the particle count
+/// the estimate found (reserved up front, so the arrays are allocated once).
 pub(crate) fn place(
     config: &Scene,
     domain: &Domain,
     walls: Option<&WallGeometry>,
+    resolved: Vec<ResolvedCell>,
+    expected: usize,
 ) -> Result<(Particles, Vec<Cell>)> {
+    let mut particles = Particles::default();
+    particles.reserve(expected);
     let mut ctx = Placement {
         domain,
         walls,
         species: &config.species,
         kt: config.kt,
-        dt: config.dt,
-        cutoff: config.cutoff,
         rng: Xoshiro256PlusPlus::seed_from_u64(config.seed),
-        particles: Particles::default(),
+        particles,
         counter: 0,
     };
     for fill in &config.fills {
@@ -352,8 +547,8 @@ pub(crate) fn place(
         add_source(Source::Particle(particle), &mut ctx)?;
     }
     let mut cells = Vec::with_capacity(config.cells.len());
-    for (k, cell) in config.cells.iter().enumerate() {
-        cells.push(place_cell(k, cell, &mut ctx)?);
+    for (k, (cell, r)) in config.cells.iter().zip(resolved).enumerate() {
+        cells.push(place_cell(k, cell, r, &mut ctx)?);
     }
     let Placement {
         mut rng,
@@ -395,6 +590,36 @@ fn place_walls(
     particles: &mut Particles,
     next_id: &mut u64,
 ) -> Result<()> {
+    let size = domain.size();
+    for ((lo, hi, u), count) in [
+        (0.0, g.lower, g.lower_velocity),
+        (g.upper, size.y, g.upper_velocity),
+    ]
+    .into_iter()
+    .zip(wall_counts(config, w, g, domain)?)
+    {
+        // The estimate checked the counts against the limits before anything was placed.
+        let count = count as usize;
+        for _ in 0..count {
+            let p = Vector::new(
+                size.x * rng.random::<Real>(),
+                lo + (hi - lo) * rng.random::<Real>(),
+            );
+            let id = fresh_id(next_id)?;
+            particles.push(id, w.species, domain.wrap(p), u);
+        }
+    }
+    Ok(())
+}
+
+/// The number of particles of the lower and upper wall, `round(density * Lx * t)` each, as
+/// real numbers; the density is the walls' own or the first mobile fill's.
+pub(crate) fn wall_counts(
+    config: &Scene,
+    w: &Walls,
+    g: &WallGeometry,
+    domain: &Domain,
+) -> Result<[Real; 2]> {
     let density = match w.density {
         Some(d) => d,
         None => config
@@ -411,19 +636,8 @@ fn place_walls(
             })?,
     };
     let size = domain.size();
-    for (lo, hi, u) in [
-        (0.0, g.lower, g.lower_velocity),
-        (g.upper, size.y, g.upper_velocity),
-    ] {
-        let count = (density * size.x * (hi - lo)).round() as usize;
-        for _ in 0..count {
-            let p = Vector::new(
-                size.x * rng.random::<Real>(),
-                lo + (hi - lo) * rng.random::<Real>(),
-            );
-            let id = fresh_id(next_id)?;
-            particles.push(id, w.species, domain.wrap(p), u);
-        }
-    }
-    Ok(())
+    Ok([
+        (density * size.x * g.lower).round(),
+        (density * size.x * (size.y - g.upper)).round(),
+    ])
 }

@@ -1,0 +1,134 @@
+//! What a scene will allocate, estimated from the scene alone and checked against its
+//! [`Limits`](crate::limits::Limits) before anything is placed; and the time-step limits that
+//! the estimate already decides, checked before placement too.
+
+use super::placement::{ResolvedCell, fill_region, lattice_nodes, wall_counts};
+use crate::boundary::WallGeometry;
+use crate::domain::Domain;
+use crate::dpd::DpdPairForces;
+use crate::error::Result;
+use crate::guard::{StabilityReport, friction_limit, membrane_limit};
+use crate::math::Real;
+use crate::scene::Scene;
+
+/// The particles a scene places, before the fluid inside cells is removed.
+pub(crate) struct Estimate {
+    /// Every fill, single particle, bead, cytosol and wall particle.
+    pub particles: Real,
+}
+
+/// Estimates the particles of `scene` and checks them, the fill lattices and the particle ids
+/// against the limits; then checks the friction and membrane time-step limits with a density
+/// that placement can only raise (so a scene refused here would be refused after placement).
+pub(crate) fn check(
+    scene: &Scene,
+    domain: &Domain,
+    walls: Option<&WallGeometry>,
+    dpd: &DpdPairForces,
+    cells: &[ResolvedCell],
+) -> Result<Estimate> {
+    let limits = &scene.limits;
+    let species = &scene.species;
+    let n = species.len();
+    // Per species: particles surely present after placement (fluid inside cells is removed,
+    // so mobile fills and single particles count only in scenes without cells).
+    let mut surely = vec![0.0; n];
+    let mut total = 0.0;
+    // The id counter of placement: automatic ids count up, explicit ones jump past themselves.
+    let mut ids: Real = 0.0;
+    let no_cells = scene.cells.is_empty();
+    for (k, fill) in scene.fills.iter().enumerate() {
+        let (_, extent, count) = fill_region(fill, domain, walls, species)?;
+        limits.check_particles(format!("particles of fill {k}"), count)?;
+        limits.check_particles(
+            format!(
+                "lattice nodes of fill {k} (its region is {} x {})",
+                extent.x, extent.y
+            ),
+            lattice_nodes(count, extent),
+        )?;
+        total += count;
+        ids += count;
+        if no_cells || !species.get(fill.species)?.mobile {
+            surely[fill.species.index()] += count;
+        }
+    }
+    for p in &scene.particles {
+        let mobile = species.get(p.species)?.mobile;
+        total += 1.0;
+        ids = match p.id {
+            Some(id) => ids.max(id.0 as Real + 1.0),
+            None => ids + 1.0,
+        };
+        if no_cells || !mobile {
+            surely[p.species.index()] += 1.0;
+        }
+    }
+    for (config, cell) in scene.cells.iter().zip(cells) {
+        let placed = cell.beads.len() as Real + cell.cytosol as Real;
+        total += placed;
+        ids += placed;
+        surely[config.membrane.index()] += cell.beads.len() as Real;
+        if let Some(c) = config.cytosol {
+            surely[c.species.index()] += cell.cytosol as Real;
+        }
+    }
+    if let (Some(w), Some(g)) = (&scene.walls, walls) {
+        let counts = wall_counts(scene, w, g, domain)?;
+        for (side, &count) in ["lower", "upper"].iter().zip(&counts) {
+            limits.check_particles(format!("particles of the {side} wall"), count)?;
+        }
+        let count = counts[0] + counts[1];
+        total += count;
+        ids += count;
+        surely[w.species.index()] += count;
+    }
+    limits.check_particles(
+        "particles (fills, particles, beads, cytosol and walls)",
+        total,
+    )?;
+    limits.check_particles(
+        "particle ids (largest id + 1: the id index holds one entry per id)",
+        ids,
+    )?;
+
+    let dt = scene.dt;
+    let density = surely.iter().sum::<Real>() / domain.area();
+    let mut effects = Vec::new();
+    for (a, (i, si)) in species.iter().enumerate() {
+        for (j, sj) in species.iter().skip(a) {
+            let ims = inverse_mass(si) + inverse_mass(sj);
+            let gamma = dpd.coefficients(i, j).gamma;
+            if surely[i.index()] > 0.0 && surely[j.index()] > 0.0 && ims > 0.0 && gamma > 0.0 {
+                effects.push(friction_limit(
+                    format!(
+                        "DPD friction {}-{} (density at least {density:.4} before placement)",
+                        si.name, sj.name
+                    ),
+                    gamma,
+                    density,
+                    ims,
+                    dt,
+                ));
+            }
+        }
+    }
+    for (k, (config, cell)) in scene.cells.iter().zip(cells).enumerate() {
+        let omega = cell.model().omega_max(species.get(config.membrane)?.mass);
+        if omega > 0.0 {
+            effects.push(membrane_limit(k, omega, cell.substeps, dt));
+        }
+    }
+    StabilityReport {
+        dt,
+        density,
+        limits: effects,
+    }
+    .check()?;
+    Ok(Estimate { particles: total })
+}
+
+/// `1 / m` of a species, 0 for a frozen one (as the simulation's `inv_mass`).
+fn inverse_mass(s: &crate::species::Species) -> Real {
+    if s.mobile { 1.0 / s.mass } else { 0.0 }
+}
