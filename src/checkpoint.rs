@@ -40,6 +40,8 @@ use serde::{Deserialize, Serialize};
 use crate::cells::{Cell, CellState};
 use crate::error::{Error, Result};
 use crate::guard::GoodState;
+use crate::math::{Real, Vector};
+use crate::membrane::ring;
 use crate::particles::Particles;
 use crate::scene::Scene;
 use crate::simulation::{Simulation, SimulationBuilder};
@@ -97,6 +99,7 @@ pub fn to_bytes(sim: &Simulation) -> Result<Vec<u8>> {
             });
         }
     }
+    refuse_non_finite(sim)?;
     let payload = Payload {
         scene: sim.scene.clone(),
         state: State {
@@ -129,6 +132,39 @@ pub fn to_bytes(sim: &Simulation) -> Result<Vec<u8>> {
     .into_bytes();
     out.extend_from_slice(&payload);
     Ok(out)
+}
+
+/// [`Error::NonFiniteState`] for a state holding a NaN or infinite value (JSON would write it as
+/// `null`, which no load reads back): particles, membrane forces, the last good state.
+fn refuse_non_finite(sim: &Simulation) -> Result<()> {
+    let step = sim.system.step;
+    let error = |particle, quantity, value: Vector| Error::NonFiniteState {
+        step,
+        particle,
+        quantity,
+        value: value.to_string(),
+    };
+    if let Some((id, quantity, v)) = crate::guard::non_finite_particle(&sim.system.particles) {
+        return Err(error(id, quantity, v));
+    }
+    for cell in &sim.system.cells {
+        if let Some(k) = cell.membrane_force.iter().position(|f| !f.is_finite()) {
+            return Err(error(
+                cell.beads[k],
+                "membrane force",
+                cell.membrane_force[k],
+            ));
+        }
+    }
+    if let Some(g) = &sim.good {
+        for (k, (r, v)) in g.position.iter().zip(&g.velocity).enumerate() {
+            if !(r.is_finite() && v.is_finite()) {
+                let bad = if r.is_finite() { *v } else { *r };
+                return Err(error(g.id[k], "last good state", bad));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Restores a simulation from checkpoint bytes; `path` names the source in errors.
@@ -241,19 +277,142 @@ fn restore(
             b.load_state(state)?;
         }
     }
-    let p = &sim.system.particles;
-    for c in &sim.system.cells {
-        if let Some(b) = c.beads.iter().find(|&&b| {
-            sim.system
-                .index_of(b)
-                .is_none_or(|k| p.species[k] != c.membrane)
-        }) {
-            return Err(invalid(format!(
-                "bead {b} of a cell is not a particle of its membrane species"
-            )));
+    check_state(&sim).map_err(invalid)?;
+    Ok(sim)
+}
+
+/// Checks a restored state against its scene: every position where the step leaves it (inside
+/// the box along periodic axes, mobile particles in the walls' fluid region), each cell's beads
+/// and cytosol (existing particles of the right species, each in one cell only, every particle
+/// of a membrane species a bead), and the particles of every species whose count the scene
+/// fixes.
+fn check_state(sim: &Simulation) -> std::result::Result<(), String> {
+    let system = &sim.system;
+    let p = &system.particles;
+    let size = system.domain.size();
+    let [px, py] = system.domain.periodic_axes();
+    let name = |k: usize| {
+        system
+            .species
+            .get(p.species[k])
+            .map_or("?".to_string(), |s| s.name.clone())
+    };
+    for k in 0..p.len() {
+        let r = p.position[k];
+        if (px && !(0.0..size.x).contains(&r.x)) || (py && !(0.0..size.y).contains(&r.y)) {
+            return Err(format!(
+                "particle {} at ({}, {}) lies outside the periodic box {} x {}",
+                p.id[k], r.x, r.y, size.x, size.y
+            ));
         }
     }
-    Ok(sim)
+    if let Some(g) = sim.walls() {
+        for k in 0..p.len() {
+            if system.is_mobile(p.species[k]) && !g.contains(p.position[k].y) {
+                return Err(format!(
+                    "mobile particle {} of species `{}` at y = {} lies inside a wall (the fluid \
+                     lives in [{}, {}))",
+                    p.id[k],
+                    name(k),
+                    p.position[k].y,
+                    g.lower,
+                    g.upper
+                ));
+            }
+        }
+    }
+    // Who owns each id: 0 nobody, 2 c + 1 a bead of cell c, 2 c + 2 its cytosol.
+    let mut owner = vec![0usize; system.index_of.len()];
+    let role = |o: usize| {
+        if o % 2 == 1 {
+            format!("a bead of cell {}", (o - 1) / 2)
+        } else {
+            format!("cytosol of cell {}", (o - 2) / 2)
+        }
+    };
+    for (c, cell) in system.cells.iter().enumerate() {
+        for &b in &cell.beads {
+            let Some(k) = system.index_of(b) else {
+                return Err(format!(
+                    "bead {b} of cell {c} is not a particle of the state"
+                ));
+            };
+            if p.species[k] != cell.membrane {
+                return Err(format!(
+                    "bead {b} of cell {c} is a particle of species `{}`, not of its membrane \
+                     species",
+                    name(k)
+                ));
+            }
+            let o = &mut owner[b.0 as usize];
+            if *o != 0 {
+                return Err(format!("bead {b} of cell {c} is also {}", role(*o)));
+            }
+            *o = 2 * c + 1;
+        }
+        if !cell.cytosol_ids.is_empty() && cell.cytosol.is_none() {
+            return Err(format!(
+                "cell {c} has no cytosol in the scene but {} saved cytosol particles",
+                cell.cytosol_ids.len()
+            ));
+        }
+        if let Some(w) = cell.cytosol_ids.windows(2).find(|w| w[0] >= w[1]) {
+            return Err(format!(
+                "the cytosol ids of cell {c} are not sorted and unique ({} before {})",
+                w[0], w[1]
+            ));
+        }
+        for &id in &cell.cytosol_ids {
+            let Some(k) = system.index_of(id) else {
+                return Err(format!(
+                    "cytosol particle {id} of cell {c} is not a particle of the state"
+                ));
+            };
+            if Some(p.species[k]) != cell.cytosol.map(|cy| cy.species) {
+                return Err(format!(
+                    "cytosol particle {id} of cell {c} is of species `{}`, not of its cytosol \
+                     species",
+                    name(k)
+                ));
+            }
+            let o = &mut owner[id.0 as usize];
+            if *o != 0 {
+                return Err(format!(
+                    "cytosol particle {id} of cell {c} is also {}",
+                    role(*o)
+                ));
+            }
+            *o = 2 * c + 2;
+        }
+    }
+    for k in 0..p.len() {
+        if system.is_membrane(p.species[k]) && owner[p.id[k].0 as usize] % 2 == 0 {
+            return Err(format!(
+                "particle {} is of the membrane species `{}` but no cell's bead",
+                p.id[k],
+                name(k)
+            ));
+        }
+    }
+    let expected =
+        crate::simulation::expected_counts(&sim.scene, &system.domain, sim.walls(), &system.cells)
+            .map_err(|e| e.to_string())?;
+    let mut found = vec![0u64; system.species.len()];
+    for s in &p.species {
+        found[s.index()] += 1;
+    }
+    for (s, sp) in system.species.iter() {
+        if let Some(n) = expected[s.index()]
+            && n != found[s.index()]
+        {
+            return Err(format!(
+                "species `{}`: the scene places {n} particles of it, the state holds {}",
+                sp.name,
+                found[s.index()]
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Refuses a saved part list that differs from the one the scene rebuilds.
@@ -304,6 +463,19 @@ fn rebuild_cells(config: &Scene, saved: Vec<CellState>) -> std::result::Result<V
         let substeps =
             Cell::substeps_for(k, c, &model, config.dt, mass, config.limits.max_substeps)
                 .map_err(fail)?;
+        // Cytosol is placed at `round(density * area)` of the placed ring (as at build time).
+        let cytosol = match c.cytosol {
+            Some(cy) => {
+                (cy.density * ring::signed_area(&beads).map_err(|e| fail(e.into()))?).round()
+            }
+            None => 0.0,
+        };
+        if s.cytosol_ids.len() as Real != cytosol {
+            return Err(format!(
+                "cell {k}: {} cytosol particles saved, the scene places {cytosol}",
+                s.cytosol_ids.len()
+            ));
+        }
         let mut cell =
             Cell::from_config(c, &model, &beads, s.beads, s.cytosol_ids, substeps).map_err(fail)?;
         cell.membrane_force = s.membrane_force;
@@ -345,10 +517,75 @@ fn check_particles(config: &Scene, state: &State) -> std::result::Result<(), Str
             p.id[k], p.species[k].0
         ));
     }
+    let limits = &config.limits;
+    if n as u64 > limits.max_particles {
+        return Err(format!(
+            "{n} particles, more than limits.max_particles = {}",
+            limits.max_particles
+        ));
+    }
+    if let Some(max) = p.id.iter().max()
+        && max.0 as u64 >= limits.max_particles
+    {
+        return Err(format!(
+            "particle id {max}: the id index holds one entry per id up to the largest, more \
+             than limits.max_particles = {}",
+            limits.max_particles
+        ));
+    }
     let mut ids = p.id.clone();
     ids.sort_unstable();
     if let Some(w) = ids.windows(2).find(|w| w[0] == w[1]) {
         return Err(format!("particle id {} appears twice", w[0]));
+    }
+    if let Some((id, quantity, v)) = crate::guard::non_finite_particle(p) {
+        return Err(format!(
+            "the {quantity} of particle {id} is not finite ({v})"
+        ));
+    }
+    if state.step == u64::MAX {
+        return Err(format!(
+            "the step counter is {}, its maximum: the next step would overflow it",
+            state.step
+        ));
+    }
+    if state.steps_taken > state.step {
+        return Err(format!(
+            "{} steps taken but the step counter is {}",
+            state.steps_taken, state.step
+        ));
+    }
+    for (c, cell) in state.cells.iter().enumerate() {
+        if let Some(k) = cell.membrane_force.iter().position(|f| !f.is_finite()) {
+            return Err(format!(
+                "the membrane force on bead {k} of cell {c} is not finite ({})",
+                cell.membrane_force[k]
+            ));
+        }
+    }
+    if let Some(g) = &state.good {
+        if g.id.len() != n || g.position.len() != n || g.velocity.len() != n {
+            return Err(format!(
+                "the last good state holds {} ids, {} positions and {} velocities for {n} \
+                 particles",
+                g.id.len(),
+                g.position.len(),
+                g.velocity.len()
+            ));
+        }
+        if g.step > state.step {
+            return Err(format!(
+                "the last good state is of step {}, after the state's step {}",
+                g.step, state.step
+            ));
+        }
+        if let Some(k) = (0..n).find(|&k| !(g.position[k].is_finite() && g.velocity[k].is_finite()))
+        {
+            return Err(format!(
+                "the last good state of particle {} is not finite",
+                g.id[k]
+            ));
+        }
     }
     Ok(())
 }

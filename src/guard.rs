@@ -44,8 +44,9 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
+use crate::forcing::BodyForce;
 use crate::math::{Real, Vector};
-use crate::particles::ParticleId;
+use crate::particles::{ParticleId, Particles};
 use crate::system::System;
 
 /// Largest `w dt` of the DPD friction the builder accepts (see the module docs).
@@ -275,34 +276,219 @@ pub(crate) fn bad_bond(beads: &[Vector], l0: Real) -> Option<(usize, Real)> {
 }
 
 /// The guard's particle test, particle by particle (after the fused test in the closing kick
-/// failed): the first particle in storage order with a non-finite position, velocity or force,
-/// or a displacement `|v| dt` above `limit` (`r_c`), as [`Error::Unstable`].
-pub(crate) fn find_bad_particle(system: &System, limit: Real, hint: &str) -> Result<()> {
+/// failed), as [`Error::Unstable`] naming the worst offender: a particle with a non-finite
+/// position, velocity or force (the lowest id of those), else the one with the largest
+/// displacement `|v| dt` above `limit` (`r_c`; ties to the lowest id), so the storage order
+/// never decides. The hint says its species, how its speed compares with the thermal speed
+/// `sqrt(kT / m)` and what likely drove it ([`likely_cause`]).
+pub(crate) fn find_bad_particle(
+    system: &System,
+    limit: Real,
+    report: &StabilityReport,
+    body_force: Option<&BodyForce>,
+) -> Result<()> {
     let p = system.particles();
     let dt = system.dt();
+    // (non-finite first, then the larger displacement, then the lower id).
+    let mut worst: Option<(usize, &'static str, Real)> = None;
+    let mut worst_non_finite = false;
     for k in 0..p.len() {
-        let (quantity, value) = if !p.position[k].is_finite() {
-            ("position", p.position[k].length())
+        let non_finite = if !p.position[k].is_finite() {
+            Some(("position", p.position[k].length()))
         } else if !p.velocity[k].is_finite() {
-            ("velocity", p.velocity[k].length())
+            Some(("velocity", p.velocity[k].length()))
         } else if !p.force[k].is_finite() {
-            ("force", p.force[k].length())
-        } else if (p.velocity[k] * dt).length_squared() > limit * limit {
-            ("displacement", (p.velocity[k] * dt).length())
+            Some(("force", p.force[k].length()))
         } else {
-            continue;
+            None
         };
-        return Err(Error::Unstable {
-            step: system.step(),
-            particle: p.id[k],
-            quantity,
-            value,
-            hint: format!(
-                "dt = {dt} is too large for this scene or the input drives it too hard; \
-                 try a smaller dt or a weaker forcing (displacement limit {limit} r_c per \
-                 step); {hint}"
-            ),
-        });
+        let better = |w: &Option<(usize, &'static str, Real)>, finite_value: Real| match w {
+            None => true,
+            Some((j, _, v)) => {
+                if non_finite.is_some() {
+                    !worst_non_finite || p.id[k] < p.id[*j]
+                } else {
+                    !worst_non_finite
+                        && (finite_value > *v || (finite_value == *v && p.id[k] < p.id[*j]))
+                }
+            }
+        };
+        if let Some((quantity, value)) = non_finite {
+            if better(&worst, value) {
+                worst = Some((k, quantity, value));
+                worst_non_finite = true;
+            }
+            continue;
+        }
+        let d = (p.velocity[k] * dt).length();
+        if d > limit && better(&worst, d) {
+            worst = Some((k, "displacement", d));
+        }
     }
-    Ok(())
+    let Some((k, quantity, value)) = worst else {
+        return Ok(());
+    };
+    Err(Error::Unstable {
+        step: system.step(),
+        particle: p.id[k],
+        quantity,
+        value,
+        hint: format!(
+            "{}; displacement limit {limit} r_c per step at dt = {dt}; {}",
+            likely_cause(system, k, report, body_force),
+            report.hint()
+        ),
+    })
+}
+
+/// What likely drove particle `k` (storage index) out of bounds, from what the guard sees: its
+/// species and speed against the thermal speed `sqrt(kT / m)`, a body force driving the mean
+/// flow far beyond it, a friction phase near its bound in `report`.
+pub(crate) fn likely_cause(
+    system: &System,
+    k: usize,
+    report: &StabilityReport,
+    body_force: Option<&BodyForce>,
+) -> String {
+    let p = system.particles();
+    let s = p.species[k];
+    let species = system.species();
+    let (name, mass) = species
+        .get(s)
+        .map_or(("?".to_string(), 1.0), |sp| (sp.name.clone(), sp.mass));
+    let kt = system.kt();
+    let thermal = (kt / mass).sqrt();
+    let speed = p.velocity[k].length();
+    let mut causes = vec![format!("particle {} is of species `{name}`", p.id[k])];
+    if !speed.is_finite() || !p.force[k].is_finite() || !p.position[k].is_finite() {
+        causes.push(
+            "a force on it diverged (overlapping particles at the start, a membrane bond out of \
+             range, or a dt beyond the stable range)"
+                .into(),
+        );
+    } else if kt > 0.0 {
+        let ratio = speed / thermal;
+        causes.push(format!(
+            "its speed {speed:.4} r_c/t_DPD is {ratio:.1} times the thermal speed sqrt(kT/m) = \
+             {thermal:.4}{}",
+            if ratio > 5.0 {
+                ": far beyond it, so a strong force drove it"
+            } else {
+                ""
+            }
+        ));
+    } else {
+        causes.push(format!(
+            "its speed is {speed:.4} r_c/t_DPD (kT = 0: no thermal speed)"
+        ));
+    }
+    if let Some(f) = body_force {
+        // The mean flow of the mobile particles, against the thermal speed of unit mass.
+        let (mut sum, mut n) = (Vector::ZERO, 0usize);
+        for j in 0..p.len() {
+            if system.is_mobile(p.species[j]) && p.velocity[j].is_finite() {
+                sum += p.velocity[j];
+                n += 1;
+            }
+        }
+        let flow = if n > 0 {
+            (sum / n as Real).length()
+        } else {
+            0.0
+        };
+        let magnitude = match f {
+            BodyForce::Uniform(v) | BodyForce::ReversePoiseuille(v) => v.length(),
+        };
+        let unit = kt.sqrt();
+        if kt > 0.0 && flow > 3.0 * unit {
+            causes.push(format!(
+                "the body force ({magnitude:.4} kT/r_c per particle) drives the mean flow to \
+                 {flow:.4} r_c/t_DPD, {:.1} times the thermal speed: weaken it",
+                flow / unit
+            ));
+        } else {
+            causes.push(format!(
+                "a body force of {magnitude:.4} kT/r_c acts (mean flow {flow:.4} r_c/t_DPD)"
+            ));
+        }
+    }
+    if let Some(l) = report
+        .limits
+        .iter()
+        .filter(|l| l.effect.starts_with("DPD friction") && l.phase > 0.75 * l.phase_limit)
+        .max_by(|a, b| a.phase.total_cmp(&b.phase))
+    {
+        causes.push(format!(
+            "the {} is at phase {:.3} of its bound {}: lower dt below {:.4e}",
+            l.effect, l.phase, l.phase_limit, l.dt_limit
+        ));
+    }
+    format!("likely cause: {}", causes.join("; "))
+}
+
+/// The first particle (in id order) of `p` with a non-finite position, velocity, force or
+/// predicted velocity: its id, the quantity and the value.
+pub(crate) fn non_finite_particle(p: &Particles) -> Option<(ParticleId, &'static str, Vector)> {
+    let mut first: Option<(ParticleId, &'static str, Vector)> = None;
+    let fields: [(&'static str, &[Vector]); 4] = [
+        ("position", &p.position),
+        ("velocity", &p.velocity),
+        ("force", &p.force),
+        ("predicted velocity", &p.predicted_velocity),
+    ];
+    for (quantity, values) in fields {
+        for (k, v) in values.iter().enumerate() {
+            if !v.is_finite() && first.is_none_or(|(id, _, _)| p.id[k] < id) {
+                first = Some((p.id[k], quantity, *v));
+            }
+        }
+    }
+    first
+}
+
+/// The closing check of a run ([`Simulation::run`](crate::Simulation::run)): every position,
+/// velocity and force finite, whether or not the guard ran on the last steps (with
+/// `guard_interval(0)` it never does), so a run never ends without an error on a state that
+/// holds NaN. One pass, `O(N)`, against the run's steps of many passes each.
+pub(crate) fn check_finite_state(system: &System, guard_interval: u64) -> Result<()> {
+    let p = system.particles();
+    // `0 x` is 0 for a finite x and NaN otherwise (as in the closing kick's fused test).
+    let sum: Vector = p
+        .position
+        .iter()
+        .zip(&p.velocity)
+        .zip(&p.force)
+        .map(|((r, v), f)| (*r + *v + *f) * 0.0)
+        .sum();
+    if sum == Vector::ZERO {
+        return Ok(());
+    }
+    let Some((id, quantity, v)) = non_finite_particle(p) else {
+        return Ok(());
+    };
+    let k = p.id.iter().position(|&i| i == id).unwrap_or(0);
+    Err(Error::Unstable {
+        step: system.step(),
+        particle: id,
+        quantity,
+        value: v.length(),
+        hint: format!(
+            "the state is not finite at the end of the run and the stability guard {}; {}",
+            if guard_interval == 0 {
+                "is off (guard_interval 0): turn it on to stop at the first bad step".to_string()
+            } else {
+                format!("runs only every {guard_interval} steps")
+            },
+            likely_cause(
+                system,
+                k,
+                &StabilityReport {
+                    dt: system.dt(),
+                    density: 0.0,
+                    limits: Vec::new()
+                },
+                None
+            )
+        ),
+    })
 }

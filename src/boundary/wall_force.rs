@@ -186,6 +186,22 @@ impl Force for NearWallForce {
                 "its settings differ from the scene's",
             ));
         }
+        let bins = learnt.settings.bins;
+        for side in 0..2 {
+            if learnt.potential[side].len() != bins || learnt.counts[side].len() != bins {
+                return Err(Error::part_state(
+                    self.name(),
+                    format!(
+                        "{} potential values and {} counts for {bins} bins",
+                        learnt.potential[side].len(),
+                        learnt.counts[side].len()
+                    ),
+                ));
+            }
+            if learnt.potential[side].iter().any(|u| !u.is_finite()) {
+                return Err(Error::part_state(self.name(), "a potential is not finite"));
+            }
+        }
         self.learnt = learnt;
         self.applications = applications;
         Ok(())

@@ -152,7 +152,18 @@ impl Force for ExternalForce {
     }
 
     fn load_state(&mut self, state: serde_json::Value) -> Result<()> {
-        *self = serde_json::from_value(state).map_err(|e| Error::part_state(self.name(), e))?;
+        let saved: Self =
+            serde_json::from_value(state).map_err(|e| Error::part_state(self.name(), e))?;
+        // The same rules as `set_group`: each pull is shared among a non-empty group.
+        for g in &saved.groups {
+            if g.particles.is_empty() || !g.force.is_finite() {
+                return Err(Error::part_state(
+                    self.name(),
+                    format!("group `{}` is empty or its force is not finite", g.name),
+                ));
+            }
+        }
+        *self = saved;
         Ok(())
     }
 }

@@ -90,6 +90,7 @@ impl Simulation {
     /// [`Observer`]; in the order given), and each observer's [`finish`](Observer::finish) after
     /// the last step. Stops at the first error of a step or an observer.
     pub fn run_with(&mut self, steps: u64, observers: &mut [&mut dyn Observer]) -> Result<()> {
+        self.check_steps(steps)?;
         for _ in 0..steps {
             self.step()?;
             let n = self.step_count();
@@ -99,6 +100,7 @@ impl Simulation {
                 }
             }
         }
+        self.check_finished(steps)?;
         for o in observers.iter_mut() {
             o.finish(self)?;
         }

@@ -441,6 +441,7 @@ impl Validated {
             f.validate()?;
         }
         let walls = wall_geometry(config, &domain)?;
+        membrane_species_are_beads_only(config)?;
         let table = config.interactions.resolve(&config.species, config.kt)?;
         let dpd = DpdPairForces::new(table, config.cutoff, config.kt);
         let grid = CellGrid::new(&domain, config.cutoff);
@@ -461,6 +462,42 @@ impl Validated {
             grid,
         })
     }
+}
+
+/// Refuses a membrane species that a fill, a single particle, the walls or a cytosol also use:
+/// particles of a membrane species are moved by their cell's sub-steps only, so any other
+/// particle of it would never move, and a checkpoint could not tell beads from the rest.
+fn membrane_species_are_beads_only(config: &Scene) -> Result<()> {
+    for (k, cell) in config.cells.iter().enumerate() {
+        let m = cell.membrane;
+        let other = if config.fills.iter().any(|f| f.species == m) {
+            Some("a fill")
+        } else if config.particles.iter().any(|p| p.species == m) {
+            Some("a single particle")
+        } else if config.walls.is_some_and(|w| w.species == m) {
+            Some("the walls")
+        } else if config
+            .cells
+            .iter()
+            .any(|c| c.cytosol.is_some_and(|c| c.species == m))
+        {
+            Some("a cytosol")
+        } else {
+            None
+        };
+        if let Some(other) = other {
+            return Err(Error::CellPlacement {
+                cell: k,
+                reason: format!(
+                    "its membrane species (index {}) is also the species of {other}: particles of \
+                     a membrane species are moved only as beads of their cell, so give the \
+                     membrane a species of its own",
+                    m.0
+                ),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// The interfaces of the scene's walls, after checking them against the box and the species.

@@ -132,3 +132,48 @@ pub(crate) fn check(
 fn inverse_mass(s: &crate::species::Species) -> Real {
     if s.mobile { 1.0 / s.mass } else { 0.0 }
 }
+
+/// Per species, the number of particles a built (or restored) scene holds whenever the scene
+/// fixes it exactly, else `None`: the fluid inside cells is removed at build time, so a mobile
+/// species with a fill or single particles is known only in scenes without cells; frozen fills
+/// and particles, walls, beads and cytosol are never removed (the cytosol counted from
+/// `cells`).
+pub(crate) fn expected_counts(
+    scene: &Scene,
+    domain: &Domain,
+    walls: Option<&WallGeometry>,
+    cells: &[crate::cells::Cell],
+) -> Result<Vec<Option<u64>>> {
+    let species = &scene.species;
+    let mut count = vec![0.0; species.len()];
+    let mut known = vec![true; species.len()];
+    let removal = !scene.cells.is_empty();
+    for fill in &scene.fills {
+        let (_, _, n) = fill_region(fill, domain, walls, species)?;
+        count[fill.species.index()] += n;
+        if removal && species.get(fill.species)?.mobile {
+            known[fill.species.index()] = false;
+        }
+    }
+    for p in &scene.particles {
+        count[p.species.index()] += 1.0;
+        if removal && species.get(p.species)?.mobile {
+            known[p.species.index()] = false;
+        }
+    }
+    for c in cells {
+        count[c.membrane.index()] += c.beads.len() as Real;
+        if let Some(cy) = c.cytosol {
+            count[cy.species.index()] += c.cytosol_ids.len() as Real;
+        }
+    }
+    if let (Some(w), Some(g)) = (&scene.walls, walls) {
+        let [lower, upper] = wall_counts(scene, w, g, domain)?;
+        count[w.species.index()] += lower + upper;
+    }
+    Ok(count
+        .into_iter()
+        .zip(known)
+        .map(|(n, k)| k.then_some(n as u64))
+        .collect())
+}

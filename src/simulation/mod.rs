@@ -31,6 +31,7 @@ mod thermo;
 mod walls;
 
 pub use builder::SimulationBuilder;
+pub(crate) use estimate::expected_counts;
 
 use std::time::Instant;
 
@@ -92,14 +93,41 @@ impl Simulation {
         self.in_pool(Self::advance)
     }
 
-    /// Advances `steps` time steps, stopping at the first error.
+    /// Advances `steps` time steps, stopping at the first error. A run that ends on a state
+    /// holding a NaN or infinite value is [`Error::Unstable`] even with the guard off.
     pub fn run(&mut self, steps: u64) -> Result<()> {
-        self.in_pool(|sim| {
+        self.check_steps(steps)?;
+        self.in_pool(|sim| -> Result<()> {
             for _ in 0..steps {
                 sim.advance()?;
             }
             Ok(())
-        })
+        })?;
+        self.check_finished(steps)
+    }
+
+    /// Refuses a run of `steps` that would take the step counter past its maximum.
+    pub(crate) fn check_steps(&self, steps: u64) -> Result<()> {
+        if self.system.step.checked_add(steps).is_none() {
+            return Err(Error::invalid(
+                "steps",
+                steps,
+                format!(
+                    "the step counter ({}) would overflow its maximum {}",
+                    self.system.step,
+                    u64::MAX
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The closing check of a run of `steps` (none for zero steps).
+    pub(crate) fn check_finished(&self, steps: u64) -> Result<()> {
+        if steps == 0 {
+            return Ok(());
+        }
+        crate::guard::check_finite_state(&self.system, self.guard_interval)
     }
 
     /// Runs `f` on a worker thread of the pool when there is more than one thread: the step's
@@ -115,6 +143,7 @@ impl Simulation {
 
     /// One time step, on whatever thread calls it.
     fn advance(&mut self) -> Result<()> {
+        self.check_steps(1)?;
         let t0 = Instant::now();
         if self.needs_previous {
             let p = &mut self.system.particles;
@@ -224,11 +253,16 @@ impl Simulation {
     }
 
     /// The guard's checks; `particles_fine` is the particle test the closing kick ran. If it
-    /// failed, the first bad particle is searched in storage order; then every part's checks.
+    /// failed, the worst particle is searched; then every part's checks.
     fn check_stability(&self, particles_fine: bool) -> Result<()> {
         let hint = self.report.hint();
         if !particles_fine {
-            crate::guard::find_bad_particle(&self.system, self.max_displacement, &hint)?;
+            crate::guard::find_bad_particle(
+                &self.system,
+                self.max_displacement,
+                &self.report,
+                self.scene.body_force.as_ref(),
+            )?;
         }
         for f in &self.forces {
             f.check(&self.system, &hint)?;
