@@ -284,8 +284,8 @@ fn restore(
 /// Checks a restored state against its scene: every position where the step leaves it (inside
 /// the box along periodic axes, mobile particles in the walls' fluid region), each cell's beads
 /// and cytosol (existing particles of the right species, each in one cell only, every particle
-/// of a membrane species a bead), and the particles of every species whose count the scene
-/// fixes.
+/// of a membrane species a bead), the particles of every species whose count the scene fixes,
+/// and ids below the last the scene places.
 fn check_state(sim: &Simulation) -> std::result::Result<(), String> {
     let system = &sim.system;
     let p = &system.particles;
@@ -394,9 +394,16 @@ fn check_state(sim: &Simulation) -> std::result::Result<(), String> {
             ));
         }
     }
-    let expected =
+    let (expected, id_end) =
         crate::simulation::expected_counts(&sim.scene, &system.domain, sim.walls(), &system.cells)
             .map_err(|e| e.to_string())?;
+    if let Some(max) = p.id.iter().max()
+        && max.0 as u64 >= id_end
+    {
+        return Err(format!(
+            "particle id {max} is beyond every id the scene places (below {id_end})"
+        ));
+    }
     let mut found = vec![0u64; system.species.len()];
     for s in &p.species {
         found[s.index()] += 1;

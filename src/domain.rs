@@ -118,7 +118,14 @@ fn wrap_axis(x: Real, l: Real, periodic: bool) -> Real {
     if !periodic || (0.0..l).contains(&x) {
         return x;
     }
-    let w = x - l * (x / l).floor();
+    // Within two box lengths (every step of a stable run) the subtraction is what it always
+    // was; beyond, `x - l floor(x / l)` loses all precision (a run gone unstable), so the exact
+    // remainder keeps the position inside the box.
+    let w = if x.abs() < 2.0 * l {
+        x - l * (x / l).floor()
+    } else {
+        x.rem_euclid(l)
+    };
     // Rounding can land exactly on `l` for tiny negative `x`.
     if w >= l { 0.0 } else { w }
 }
@@ -141,7 +148,16 @@ mod tests {
     #[test]
     fn wrap_lands_inside() {
         let d = Domain::periodic(4.0, 5.0).unwrap();
-        for &x in &[-1e-17, -4.0, 4.0, 12.3, -7.9, 3.999_999_999_999_999] {
+        for &x in &[
+            -1e-17,
+            -4.0,
+            4.0,
+            12.3,
+            -7.9,
+            3.999_999_999_999_999,
+            1e300,
+            -3e149,
+        ] {
             let w = d.wrap(Vector::new(x, x));
             assert!(d.contains(w), "{x} -> {w}");
         }

@@ -369,8 +369,10 @@ pub(crate) fn likely_cause(
     } else if kt > 0.0 {
         let ratio = speed / thermal;
         causes.push(format!(
-            "its speed {speed:.4} r_c/t_DPD is {ratio:.1} times the thermal speed sqrt(kT/m) = \
-             {thermal:.4}{}",
+            "its speed {} r_c/t_DPD is {} times the thermal speed sqrt(kT/m) = {}{}",
+            num(speed),
+            num(ratio),
+            num(thermal),
             if ratio > 5.0 {
                 ": far beyond it, so a strong force drove it"
             } else {
@@ -402,13 +404,17 @@ pub(crate) fn likely_cause(
         let unit = kt.sqrt();
         if kt > 0.0 && flow > 3.0 * unit {
             causes.push(format!(
-                "the body force ({magnitude:.4} kT/r_c per particle) drives the mean flow to \
-                 {flow:.4} r_c/t_DPD, {:.1} times the thermal speed: weaken it",
-                flow / unit
+                "the body force ({} kT/r_c per particle) drives the mean flow to {} r_c/t_DPD, \
+                 {} times the thermal speed: weaken it",
+                num(magnitude),
+                num(flow),
+                num(flow / unit)
             ));
         } else {
             causes.push(format!(
-                "a body force of {magnitude:.4} kT/r_c acts (mean flow {flow:.4} r_c/t_DPD)"
+                "a body force of {} kT/r_c acts (mean flow {} r_c/t_DPD)",
+                num(magnitude),
+                num(flow)
             ));
         }
     }
@@ -424,6 +430,15 @@ pub(crate) fn likely_cause(
         ));
     }
     format!("likely cause: {}", causes.join("; "))
+}
+
+/// `x` with four decimals, or in scientific notation when very large or small.
+fn num(x: Real) -> String {
+    if x == 0.0 || (1e-3..1e6).contains(&x.abs()) {
+        format!("{:.4}", x)
+    } else {
+        format!("{x:.4e}")
+    }
 }
 
 /// The first particle (in id order) of `p` with a non-finite position, velocity, force or

@@ -138,12 +138,16 @@ fn inverse_mass(s: &crate::species::Species) -> Real {
 /// species with a fill or single particles is known only in scenes without cells; frozen fills
 /// and particles, walls, beads and cytosol are never removed (the cytosol counted from
 /// `cells`).
+///
+/// Also returns the id counter of placement: every id the scene places is below it (automatic
+/// ids count up through fills, particles, cells and walls; an explicit id jumps past itself).
 pub(crate) fn expected_counts(
     scene: &Scene,
     domain: &Domain,
     walls: Option<&WallGeometry>,
     cells: &[crate::cells::Cell],
-) -> Result<Vec<Option<u64>>> {
+) -> Result<(Vec<Option<u64>>, u64)> {
+    let mut ids: Real = 0.0;
     let species = &scene.species;
     let mut count = vec![0.0; species.len()];
     let mut known = vec![true; species.len()];
@@ -151,18 +155,24 @@ pub(crate) fn expected_counts(
     for fill in &scene.fills {
         let (_, _, n) = fill_region(fill, domain, walls, species)?;
         count[fill.species.index()] += n;
+        ids += n;
         if removal && species.get(fill.species)?.mobile {
             known[fill.species.index()] = false;
         }
     }
     for p in &scene.particles {
         count[p.species.index()] += 1.0;
+        ids = match p.id {
+            Some(id) => ids.max(id.0 as Real + 1.0),
+            None => ids + 1.0,
+        };
         if removal && species.get(p.species)?.mobile {
             known[p.species.index()] = false;
         }
     }
     for c in cells {
         count[c.membrane.index()] += c.beads.len() as Real;
+        ids += (c.beads.len() + c.cytosol_ids.len()) as Real;
         if let Some(cy) = c.cytosol {
             count[cy.species.index()] += c.cytosol_ids.len() as Real;
         }
@@ -170,10 +180,12 @@ pub(crate) fn expected_counts(
     if let (Some(w), Some(g)) = (&scene.walls, walls) {
         let [lower, upper] = wall_counts(scene, w, g, domain)?;
         count[w.species.index()] += lower + upper;
+        ids += lower + upper;
     }
-    Ok(count
+    let counts = count
         .into_iter()
         .zip(known)
         .map(|(n, k)| k.then_some(n as u64))
-        .collect())
+        .collect();
+    Ok((counts, ids as u64))
 }
