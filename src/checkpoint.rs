@@ -498,13 +498,13 @@ fn check_particles(config: &Scene, state: &State) -> std::result::Result<(), Str
     let n = p.position.len();
     let s = config.species.len();
     for (name, len) in [
-        ("velocity", p.velocity.len()),
-        ("force", p.force.len()),
-        ("id", p.id.len()),
-        ("species", p.species.len()),
+        ("velocities", p.velocity.len()),
+        ("forces", p.force.len()),
+        ("ids", p.id.len()),
+        ("species entries", p.species.len()),
     ] {
         if len != n {
-            return Err(format!("{len} particle {name}s for {n} positions"));
+            return Err(format!("{len} particle {name} for {n} positions"));
         }
     }
     let predicted = if config.integrator().needs_prediction() {

@@ -90,8 +90,9 @@ pub enum Error {
     /// A size that input asks for exceeds its limit ([`crate::limits::Limits`]); nothing was
     /// allocated for it.
     #[error(
-        "{quantity}: the scene asks for {estimate}, more than the limit {limit} (raise \
-         `{setting}` in [limits] or with SimulationBuilder::limits if this is intended)"
+        "{quantity}: the scene asks for {}, more than the limit {limit} (raise `{setting}` in \
+         [limits] or with SimulationBuilder::limits if this is intended)",
+        estimate_text(*estimate)
     )]
     TooLarge {
         /// What is counted, e.g. `"particles (fills, particles, beads, cytosol, walls)"`.
@@ -223,6 +224,16 @@ impl From<crate::membrane::MembraneError> for Error {
             },
             e => Error::Membrane(e),
         }
+    }
+}
+
+/// An estimate as [`Error::TooLarge`] shows it: the number, or "more than 1.8e19" for one
+/// saturated at `u64::MAX` (beyond any count).
+pub(crate) fn estimate_text(estimate: u64) -> String {
+    if estimate == u64::MAX {
+        format!("more than {:e}", u64::MAX as Real)
+    } else {
+        estimate.to_string()
     }
 }
 

@@ -235,7 +235,16 @@ impl Scene {
             let location = e.span().map(|s| line_column(text, s.start));
             let line = location
                 .and_then(|(l, _)| text.lines().nth(l - 1))
-                .map(|l| format!(" (at `{}`)", l.trim()))
+                .map(|l| {
+                    // A hostile file may hold one enormous line: quote its start only.
+                    let l = l.trim();
+                    let mut end = l.len().min(120);
+                    while !l.is_char_boundary(end) {
+                        end -= 1;
+                    }
+                    let more = if end < l.len() { " ..." } else { "" };
+                    format!(" (at `{}`{more})", &l[..end])
+                })
                 .unwrap_or_default();
             Error::SceneFile {
                 path: origin.to_string(),

@@ -192,7 +192,7 @@ fn bad_input_corpus() {
         .filter(|p| p.extension().is_some_and(|e| e != "expect"))
         .collect();
     entries.sort();
-    assert!(entries.len() >= 10, "{entries:?}");
+    assert!(entries.len() >= 60, "{entries:?}");
     for path in entries {
         let expect_file = path.with_extension("expect");
         let expect = if expect_file.exists() {

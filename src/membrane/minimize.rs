@@ -326,7 +326,7 @@ impl DeflationProtocol {
         let relaxations = self.schedule_len();
         Limits::check(
             format!(
-                "relaxations of the deflation schedule (targets {:?} in steps of {})",
+                "relaxations of the deflation schedule (targets {:?} in steps of {:?})",
                 self.targets, self.decrement
             ),
             relaxations,

@@ -296,6 +296,8 @@ impl SimulationBuilder {
         let mut sim = self.assemble(scene, particles, cells)?;
         sim.system.rebuild_index();
         sim.report = sim.compute_report(sim.system.integrator.dt)?;
+        // The saved run passed this at its build (or its `set_dt`); an edited `dt` may not.
+        sim.report.check()?;
         sim.system.cell_list.sort(&mut sim.system.particles);
         sim.system.rebuild_index();
         Ok(sim)

@@ -42,7 +42,7 @@ pub(crate) fn check(
         limits.check_particles(format!("particles of fill {k}"), count)?;
         limits.check_particles(
             format!(
-                "lattice nodes of fill {k} (its region is {} x {})",
+                "lattice nodes of fill {k} (its region is {:?} x {:?})",
                 extent.x, extent.y
             ),
             lattice_nodes(count, extent),

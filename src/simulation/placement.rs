@@ -146,6 +146,17 @@ pub(crate) fn fill_region(
 ) -> Result<(Vector, Vector, Real)> {
     let sp = species.get(fill.species)?;
     require_positive("density", fill.density)?;
+    // An infinite corner means "to the box's edge"; a NaN one means nothing (and `max` would
+    // quietly take the box's edge for it).
+    for corner in [fill.min, fill.max].into_iter().flatten() {
+        if corner.is_nan() {
+            return Err(Error::invalid(
+                "fill region",
+                corner,
+                "a corner is not a number",
+            ));
+        }
+    }
     let mut lo = fill.min.unwrap_or(Vector::ZERO).max(Vector::ZERO);
     let mut hi = fill.max.map_or(domain.size(), |m| m.min(domain.size()));
     if let (Some(w), true) = (walls, sp.mobile) {
@@ -282,7 +293,7 @@ fn resolve_cell(
         if outside(b.x, size.x, px) || outside(b.y, size.y, py) || !b.is_finite() {
             return Err(Error::CellPlacement {
                 cell: k,
-                reason: format!("bead at ({}, {}) lies outside the box", b.x, b.y),
+                reason: format!("bead at ({:?}, {:?}) lies outside the box", b.x, b.y),
             });
         }
     }
