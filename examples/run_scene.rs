@@ -2,7 +2,7 @@
 //!
 //! ```text
 //! cargo run --release --example run_scene -- examples/scenes/parachute.toml [--out DIR]
-//!     [--steps N] [--resume CHECKPOINT] [--threads N] [--quiet]
+//!     [--steps N] [--resume CHECKPOINT [--force]] [--threads N] [--quiet]
 //! ```
 //!
 //! The scene (TOML, or JSON for a `.json` file) says how many steps to run, how often to write
@@ -11,7 +11,9 @@
 //! `out/<scene name>/`), with a checkpoint `checkpoint.ckpt` at the end if the scene asks for one.
 //! Without an `[output]` table the run takes 1000 steps and writes every 100 in every format.
 //! `--resume` continues from a checkpoint instead of building the scene (the scene file still
-//! says what to write); the continued trajectory is the one the saved run would have taken.
+//! says what to write); the continued trajectory is the one the saved run would have taken. A
+//! checkpoint of another scene than the file's (any key but `[output]` differs) is refused
+//! with the keys that differ; `--force` resumes it anyway, printing them.
 
 mod common;
 
@@ -35,6 +37,7 @@ fn run() -> dpd_rbc::Result<()> {
     let mut steps = None;
     let mut quiet = false;
     let mut resume = None;
+    let mut force = false;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
@@ -42,6 +45,7 @@ fn run() -> dpd_rbc::Result<()> {
             "--steps" => steps = args.next().and_then(|s| s.parse::<u64>().ok()),
             "--quiet" => quiet = true,
             "--resume" => resume = args.next().map(PathBuf::from),
+            "--force" => force = true,
             "--threads" => {
                 let v = args.next().unwrap_or_default();
                 let n = v.parse::<usize>().unwrap_or_else(|_| {
@@ -59,14 +63,14 @@ fn run() -> dpd_rbc::Result<()> {
     }
     let Some(path) = path else {
         eprintln!(
-            "usage: run_scene SCENE.toml [--out DIR] [--steps N] [--resume CHECKPOINT] [--threads N] \
-             [--quiet]"
+            "usage: run_scene SCENE.toml [--out DIR] [--steps N] [--resume CHECKPOINT [--force]] \
+             [--threads N] [--quiet]"
         );
         std::process::exit(2);
     };
     let scene = Scene::from_file(&path)?;
     if let (Some(protocol), None) = (&scene.deflation, &scene.domain) {
-        return run_deflation(protocol, out.as_deref(), quiet);
+        return run_deflation(protocol, &scene.limits, out.as_deref(), quiet);
     }
     let mut spec = scene.output.clone().unwrap_or(OutputSpec {
         steps: 1000,
@@ -85,7 +89,29 @@ fn run() -> dpd_rbc::Result<()> {
     });
     let t0 = Instant::now();
     let mut sim = match &resume {
-        Some(ckpt) => dpd_rbc::Simulation::load(ckpt)?,
+        Some(ckpt) => {
+            let sim = dpd_rbc::Simulation::load(ckpt)?;
+            let differ = sim.scene().differences(&scene);
+            if !differ.is_empty() {
+                eprintln!(
+                    "{}: checkpoint `{}` is of another scene than `{}`: {} {}",
+                    if force { "warning" } else { "error" },
+                    ckpt.display(),
+                    path.display(),
+                    differ.join(", "),
+                    if differ.len() == 1 {
+                        "differs"
+                    } else {
+                        "differ"
+                    }
+                );
+                if !force {
+                    eprintln!("resume it anyway with --force (the checkpoint's scene is run)");
+                    std::process::exit(1);
+                }
+            }
+            sim
+        }
         // Builder errors name the parameter; say which file it came from.
         None => scene.build().unwrap_or_else(|e| {
             eprintln!("error: scene `{}`: {e}", path.display());
@@ -142,6 +168,7 @@ fn run() -> dpd_rbc::Result<()> {
 /// descriptors.
 fn run_deflation(
     protocol: &dpd_rbc::membrane::DeflationProtocol,
+    limits: &dpd_rbc::limits::Limits,
     out: Option<&std::path::Path>,
     quiet: bool,
 ) -> dpd_rbc::Result<()> {
@@ -154,7 +181,7 @@ fn run_deflation(
         reason: e.to_string(),
     })?;
     let t0 = Instant::now();
-    let shapes = protocol.run()?;
+    let shapes = protocol.run_within(limits)?;
     let mut table =
         String::from("area_fraction,reduced_area,perimeter,length,width,waist,biconcave,energy\n");
     for s in &shapes {
