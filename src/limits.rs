@@ -43,8 +43,8 @@ pub const MAX_THREADS: usize = 1024;
 pub struct Limits {
     /// Most particles of a scene: every fill, single particle, bead, cytosol and wall particle
     /// before the fluid inside cells is removed (default 50 million, about 5 GB at about 95
-    /// bytes per particle). Particle ids are bounded by it too: the id index holds one entry
-    /// per id up to the largest.
+    /// bytes per particle). Particle ids are bounded by it too (the id index holds one entry
+    /// per id up to the largest), and a fill's lattice by twice it.
     pub max_particles: u64,
     /// Most beads of one cell's ring (default 20,000; the paper uses 80). A degenerate ring's
     /// self-intersection test is quadratic in the bead count.

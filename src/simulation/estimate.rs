@@ -8,6 +8,7 @@ use crate::domain::Domain;
 use crate::dpd::DpdPairForces;
 use crate::error::Result;
 use crate::guard::{StabilityReport, friction_limit, membrane_limit};
+use crate::limits::Limits;
 use crate::math::Real;
 use crate::scene::Scene;
 
@@ -40,12 +41,17 @@ pub(crate) fn check(
     for (k, fill) in scene.fills.iter().enumerate() {
         let (_, extent, count) = fill_region(fill, domain, walls, species)?;
         limits.check_particles(format!("particles of fill {k}"), count)?;
-        limits.check_particles(
+        // A lattice has fewer than `count + nx` nodes, under twice the count unless the region
+        // is thinner than one particle per column: the bound catches only such slivers.
+        Limits::check(
             format!(
-                "lattice nodes of fill {k} (its region is {:?} x {:?})",
+                "lattice nodes of fill {k} (its region is {:?} x {:?}; at most twice \
+                 max_particles)",
                 extent.x, extent.y
             ),
             lattice_nodes(count, extent),
+            limits.max_particles.saturating_mul(2),
+            "max_particles",
         )?;
         total += count;
         ids += count;
