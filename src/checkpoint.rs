@@ -386,7 +386,7 @@ fn check_state(sim: &Simulation) -> std::result::Result<(), String> {
         }
     }
     for k in 0..p.len() {
-        if system.is_membrane(p.species[k]) && owner[p.id[k].0 as usize] % 2 == 0 {
+        if system.is_membrane(p.species[k]) && owner[p.id[k].0 as usize].is_multiple_of(2) {
             return Err(format!(
                 "particle {} is of the membrane species `{}` but no cell's bead",
                 p.id[k],

@@ -125,7 +125,8 @@ pub enum Error {
     Unstable {
         /// The step at which the check failed (the step being computed).
         step: u64,
-        /// Stable id of the first particle found in violation.
+        /// Stable id of the particle in violation (the guard's particle test names the worst:
+        /// a non-finite value first, else the largest displacement).
         particle: ParticleId,
         /// What went wrong: `"position"`, `"velocity"`, `"force"`, `"displacement"`, ...
         quantity: &'static str,

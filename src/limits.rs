@@ -143,8 +143,8 @@ impl Limits {
         limit: u64,
         setting: &'static str,
     ) -> Result<()> {
-        // `!(<=)` also refuses NaN; the comparison in f64 is exact for every limit up to 2^53.
-        if !(estimate <= limit as Real) {
+        // The comparison in f64 is exact for every limit up to 2^53.
+        if estimate.is_nan() || estimate > limit as Real {
             return Err(Error::TooLarge {
                 quantity: quantity.into(),
                 estimate: saturate(estimate),
