@@ -135,9 +135,10 @@ impl Limits {
         Ok(())
     }
 
-    /// `Err(TooLarge)` if `estimate` (any real number; NaN counts as too large) exceeds
-    /// `limit`; `setting` names the limit (`"max_particles"`).
-    pub(crate) fn check(
+    /// [`Error::TooLarge`] if `estimate` (any real number; NaN counts as too large) exceeds
+    /// `limit`; `quantity` says what is counted and `setting` names the limit
+    /// (`"max_particles"`). For a part of one's own that allocates by input.
+    pub fn check(
         quantity: impl Into<String>,
         estimate: Real,
         limit: u64,

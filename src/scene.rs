@@ -352,7 +352,8 @@ impl Scene {
     }
 
     /// The top-level keys in which `other` describes another simulation than `self`: every
-    /// field but [`origin`](Self::origin) and [`output`](Self::output) (what a run writes),
+    /// field but `origin` (where it was read from) and [`output`](Self::output) (what a run
+    /// writes),
     /// e.g. `["dt", "cells"]`. Empty if both build the same simulation.
     pub fn differences(&self, other: &Scene) -> Vec<&'static str> {
         let mut d = Vec::new();
