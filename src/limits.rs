@@ -67,8 +67,9 @@ pub struct Limits {
     /// Most species (default 1024): the pair table holds one entry per ordered pair.
     pub max_species: u64,
     /// Largest scene file [`Scene::from_file_within`](crate::scene::Scene::from_file_within)
-    /// reads, in bytes (default 32 MiB: parsing TOML takes about 30 bytes of memory per byte of
-    /// text). A file's own `[limits]` table does not apply to reading that file.
+    /// reads, in bytes (default 32 MiB, which `Scene::from_file` and the string parsers use:
+    /// parsing TOML takes about 30 bytes of memory per byte of text). A file's own `[limits]`
+    /// table does not apply to reading that file.
     pub max_scene_bytes: u64,
 }
 

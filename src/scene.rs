@@ -226,8 +226,14 @@ struct NameOnly {
 }
 
 impl Scene {
-    /// Parses a TOML scene; `origin` names it in errors (a path, or `"<string>"`).
+    /// Parses a TOML scene; `origin` names it in errors (a path, or `"<string>"`). A text
+    /// longer than the default [`Limits::max_scene_bytes`] is refused before it is parsed.
     pub fn from_toml_str_named(text: &str, origin: &str) -> Result<Scene> {
+        check_text(text, origin, &Limits::default())?;
+        Self::parse_toml(text, origin)
+    }
+
+    fn parse_toml(text: &str, origin: &str) -> Result<Scene> {
         let names = toml::from_str::<SpeciesNames>(text)
             .map(|n| n.species.into_iter().map(|s| s.name).collect())
             .unwrap_or_default();
@@ -259,8 +265,14 @@ impl Scene {
         Self::from_toml_str_named(text, "<string>")
     }
 
-    /// Parses a JSON scene; `origin` names it in errors.
+    /// Parses a JSON scene; `origin` names it in errors. A text longer than the default
+    /// [`Limits::max_scene_bytes`] is refused before it is parsed.
     pub fn from_json_str_named(text: &str, origin: &str) -> Result<Scene> {
+        check_text(text, origin, &Limits::default())?;
+        Self::parse_json(text, origin)
+    }
+
+    fn parse_json(text: &str, origin: &str) -> Result<Scene> {
         let names = serde_json::from_str::<SpeciesNames>(text)
             .map(|n| n.species.into_iter().map(|s| s.name).collect())
             .unwrap_or_default();
@@ -297,20 +309,29 @@ impl Scene {
     pub fn from_file_within(path: impl AsRef<Path>, limits: &Limits) -> Result<Scene> {
         let path = path.as_ref();
         let name = path.display().to_string();
-        let size = std::fs::metadata(path)
-            .map_err(|e| Error::io(path, "read", e))?
-            .len();
+        // Read at most one byte past the limit: a file's size can lie (a device, a pipe, a file
+        // still growing), the bytes read cannot.
+        use std::io::Read;
+        let file = std::fs::File::open(path).map_err(|e| Error::io(path, "read", e))?;
+        let mut bytes = Vec::new();
+        file.take(limits.max_scene_bytes.saturating_add(1))
+            .read_to_end(&mut bytes)
+            .map_err(|e| Error::io(path, "read", e))?;
         Limits::check(
-            format!("scene file `{name}` (bytes)"),
-            size as Real,
+            format!("scene file `{name}` (bytes, counted to one past the limit)"),
+            bytes.len() as Real,
             limits.max_scene_bytes,
             "max_scene_bytes",
         )?;
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "read", e))?;
+        let text = String::from_utf8(bytes).map_err(|e| Error::Io {
+            path: name.clone(),
+            operation: "read",
+            reason: format!("not UTF-8 text: {e}"),
+        })?;
         let mut scene = if path.extension().is_some_and(|e| e == "json") {
-            Self::from_json_str_named(&text, &name)
+            Self::parse_json(&text, &name)
         } else {
-            Self::from_toml_str_named(&text, &name)
+            Self::parse_toml(&text, &name)
         }?;
         scene.origin = Some(name);
         Ok(scene)
@@ -353,8 +374,7 @@ impl Scene {
 
     /// The top-level keys in which `other` describes another simulation than `self`: every
     /// field but `origin` (where it was read from) and [`output`](Self::output) (what a run
-    /// writes),
-    /// e.g. `["dt", "cells"]`. Empty if both build the same simulation.
+    /// writes), e.g. `["dt", "cells"]`. Empty if both build the same simulation.
     pub fn differences(&self, other: &Scene) -> Vec<&'static str> {
         let mut d = Vec::new();
         let mut differs = |name: &'static str, same: bool| {
@@ -387,6 +407,17 @@ impl Scene {
     pub fn species_id(&self, name: &str) -> Option<SpeciesId> {
         self.species.find(name)
     }
+}
+
+/// Refuses a scene text longer than `limits.max_scene_bytes` (parsing TOML takes about 30 bytes
+/// of memory per byte of text).
+fn check_text(text: &str, origin: &str, limits: &Limits) -> Result<()> {
+    Limits::check(
+        format!("scene text `{origin}` (bytes)"),
+        text.len() as Real,
+        limits.max_scene_bytes,
+        "max_scene_bytes",
+    )
 }
 
 /// 1-based line and column of byte `offset` in `text`.

@@ -256,12 +256,23 @@ impl InteractionMatrix {
     /// `sigma = sqrt(2 gamma kT)` (paper eq 12).
     pub(crate) fn resolve(&self, species: &SpeciesTable, kt: Real) -> Result<PairTable> {
         let n = species.len();
+        // A dense lookup first: a file may hold every pair of many species, and searching the
+        // list for each pair would be quadratic in it.
+        let mut dense: Vec<Option<PairParams>> = vec![None; n * n];
+        for &((i, j), p) in &self.entries {
+            if i.index() < n && j.index() < n {
+                dense[i.index() * n + j.index()] = Some(p);
+                dense[j.index() * n + i.index()] = Some(p);
+            }
+        }
         let mut coeffs = Vec::with_capacity(n * n);
         for (si, s) in species.iter() {
             for (sj, t) in species.iter() {
-                let p = self.get(si, sj).ok_or_else(|| Error::MissingInteraction {
-                    first: s.name.clone(),
-                    second: t.name.clone(),
+                let p = dense[si.index() * n + sj.index()].ok_or_else(|| {
+                    Error::MissingInteraction {
+                        first: s.name.clone(),
+                        second: t.name.clone(),
+                    }
                 })?;
                 if !p.a.is_finite() {
                     return Err(Error::invalid("a", p.a, "must be finite"));

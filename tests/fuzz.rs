@@ -293,7 +293,7 @@ fn mutate_toml(root: &mut toml::Value, m: Mutation) {
             // A value of another type.
             2 => match pick % 6 {
                 0 => toml::Value::String(strings[pick / 6 % strings.len()].into()),
-                1 => toml::Value::Boolean(pick % 2 == 0),
+                1 => toml::Value::Boolean(pick.is_multiple_of(2)),
                 2 => toml::Value::Table(toml::Table::new()),
                 3 => toml::Value::Array(Vec::new()),
                 4 => toml::Value::Array(vec![1.into(), 2.into(), 3.into()]),
@@ -343,8 +343,8 @@ fn mutate_toml(root: &mut toml::Value, m: Mutation) {
 /// With `DPD_RBC_FUZZ_VERBOSE` set, prints what became of a case (`--nocapture`).
 fn report(stage: &str, what: &dyn std::fmt::Display) {
     if std::env::var_os("DPD_RBC_FUZZ_VERBOSE").is_some() {
-        let text = what.to_string();
-        eprintln!("{stage}: {}", &text[..text.floor_char_boundary(200)]);
+        let text: String = what.to_string().chars().take(200).collect();
+        eprintln!("{stage}: {text}");
     }
 }
 

@@ -233,6 +233,53 @@ fn scene_files_beyond_the_byte_limit_are_not_read() {
     assert!(quantity.contains("scene file"), "{quantity}");
     assert_eq!((limit, setting), (100, "max_scene_bytes"));
     let _ = std::fs::remove_file(&path);
+    // A device reports no size: reading stops one byte past the limit.
+    if std::path::Path::new("/dev/zero").exists() {
+        let e = Scene::from_file("/dev/zero").unwrap_err();
+        assert_eq!(too_large(&e).1, Limits::default().max_scene_bytes + 1);
+    }
+    // Text already in memory is not parsed beyond the limit either.
+    let long = format!("seed = 1\n#{}\n", "x".repeat(33 << 20));
+    let e = Scene::from_toml_str(&long).unwrap_err();
+    assert_eq!(too_large(&e).3, "max_scene_bytes");
+}
+
+/// Every pair of 300 species (45,150 interactions, as a file may list them) resolves; a
+/// repeated pair takes its later parameters.
+#[test]
+fn long_interaction_lists_resolve() {
+    let n = 300;
+    let species: Vec<_> = (0..n)
+        .map(|k| serde_json::json!({ "name": format!("s{k}") }))
+        .collect();
+    let mut pairs = Vec::new();
+    for i in 0..n {
+        for j in i..n {
+            pairs.push(serde_json::json!({ "pair": [i, j], "a": 25.0, "gamma": 4.5 }));
+        }
+    }
+    pairs.push(serde_json::json!({ "pair": [1, 0], "a": 7.0, "gamma": 4.5 }));
+    let scene = serde_json::json!({
+        "domain": { "size": [10.0, 10.0] },
+        "species": species,
+        "interactions": pairs,
+        "fills": [{ "species": 0, "density": 1.0 }, { "species": 1, "density": 1.0 }],
+    });
+    let scene = Scene::from_json_str(&scene.to_string()).unwrap();
+    assert_eq!(
+        scene
+            .interactions
+            .get(SpeciesId(0), SpeciesId(1))
+            .unwrap()
+            .a,
+        7.0
+    );
+    let sim = scene.build().unwrap();
+    assert_eq!(sim.dpd().coefficients(SpeciesId(1), SpeciesId(0)).a, 7.0);
+    assert_eq!(
+        sim.dpd().coefficients(SpeciesId(299), SpeciesId(17)).a,
+        25.0
+    );
 }
 
 fn hexagon(radius: Real) -> Vec<Vector> {
