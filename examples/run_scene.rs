@@ -42,7 +42,13 @@ fn run() -> dpd_rbc::Result<()> {
     while let Some(a) = args.next() {
         match a.as_str() {
             "--out" => out = args.next().map(PathBuf::from),
-            "--steps" => steps = args.next().and_then(|s| s.parse::<u64>().ok()),
+            "--steps" => {
+                let v = args.next().unwrap_or_default();
+                steps = Some(v.parse::<u64>().unwrap_or_else(|_| {
+                    eprintln!("--steps: cannot parse `{v}`");
+                    std::process::exit(2);
+                }));
+            }
             "--quiet" => quiet = true,
             "--resume" => resume = args.next().map(PathBuf::from),
             "--force" => force = true,

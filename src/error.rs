@@ -90,8 +90,8 @@ pub enum Error {
     /// A size that input asks for exceeds its limit ([`crate::limits::Limits`]); nothing was
     /// allocated for it.
     #[error(
-        "{quantity}: the scene asks for {}, more than the limit {limit} (raise `{setting}` in \
-         [limits] or with SimulationBuilder::limits if this is intended)",
+        "{quantity}: the scene asks for {}, more than the limit {limit} (the limit `{setting}` \
+         of dpd_rbc::limits::Limits, a scene's [limits] table; raise it if this is intended)",
         estimate_text(*estimate)
     )]
     TooLarge {

@@ -114,8 +114,8 @@ pub enum MembraneError {
     /// A size the parameters ask for exceeds its [`Limits`](crate::limits::Limits) entry
     /// (converted to [`Error::TooLarge`](crate::Error::TooLarge) by `?` into the crate's error).
     #[error(
-        "{quantity}: the parameters ask for {}, more than the limit {limit} (raise `{setting}` \
-         in [limits] if this is intended)",
+        "{quantity}: the parameters ask for {}, more than the limit {limit} (`{setting}` of \
+         dpd_rbc::limits::Limits; raise it if this is intended)",
         crate::error::estimate_text(*estimate)
     )]
     TooLarge {
