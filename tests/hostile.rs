@@ -548,3 +548,68 @@ fn sound_checkpoints_load_and_scenes_compare_by_key() {
     other.output = None;
     assert_eq!(scene.differences(&other), vec!["dt", "seed"]);
 }
+
+/// With 30 cells, some across the periodic sides, the fluid removed is exactly the fluid inside
+/// a cell: the same fill without cells, tested particle by particle against every placed ring
+/// in its frame, leaves the same ids.
+#[test]
+fn the_fluid_inside_many_cells_is_removed_exactly() {
+    let mut cells = Vec::new();
+    for i in 0..6 {
+        for j in 0..5 {
+            let centre = Vector::new(i as Real * 7.0 + 0.3, j as Real * 8.0 + 0.2 * i as Real);
+            cells.push(CellConfig::new(hexagon(1.5), centre, SpeciesId(1)));
+        }
+    }
+    let build = |cells: Vec<CellConfig>| {
+        let mut species = SpeciesTable::new();
+        let p = species.add(Species::new("plasma"));
+        let m = species.add(Species::new("membrane"));
+        let q = PairParams::new(25.0, 4.5);
+        let mut b = Simulation::builder()
+            .domain(Domain::periodic(42.0, 40.0).unwrap())
+            .species(species)
+            .interactions(InteractionMatrix::new().with(p, p, q).with(p, m, q).with(
+                m,
+                m,
+                PairParams::new(0.0, 0.0),
+            ))
+            .fill(p, 3.0)
+            .seed(4);
+        for c in cells {
+            b = b.cell(c);
+        }
+        b.build().unwrap()
+    };
+    let with = build(cells.clone());
+    let without = build(Vec::new());
+    let rings: Vec<Vec<Vector>> = (0..cells.len())
+        .map(|k| with.cell_beads(k).unwrap())
+        .collect();
+    let domain = *with.domain();
+    let inside_any = |p: Vector| {
+        rings.iter().any(|ring| {
+            let centre = ring.iter().copied().sum::<Vector>() / ring.len() as Real;
+            let local = centre + domain.minimum_image(p - centre);
+            dpd_rbc::cells::geometry::point_in_polygon(ring, local)
+        })
+    };
+    let mut expected: Vec<u32> = (0..without.particles().len())
+        .filter(|&k| !inside_any(without.particles().positions()[k]))
+        .map(|k| without.particles().ids()[k].0)
+        .collect();
+    expected.sort_unstable();
+    let p = with.particles();
+    let mut kept: Vec<u32> = (0..p.len())
+        .filter(|&k| p.species()[k] == SpeciesId(0))
+        .map(|k| p.ids()[k].0)
+        .collect();
+    kept.sort_unstable();
+    assert!(
+        expected.len() < without.particles().len() - 300,
+        "{}",
+        expected.len()
+    );
+    assert_eq!(kept, expected);
+    assert!(with.cells().iter().all(|c| c.beads().len() == 6));
+}

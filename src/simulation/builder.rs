@@ -470,23 +470,24 @@ impl Validated {
 /// particles of a membrane species are moved by their cell's sub-steps only, so any other
 /// particle of it would never move, and a checkpoint could not tell beads from the rest.
 fn membrane_species_are_beads_only(config: &Scene) -> Result<()> {
+    // What else uses each species (first use), so the check is linear in the scene.
+    let mut used: std::collections::HashMap<crate::particles::SpeciesId, &str> =
+        std::collections::HashMap::new();
+    for f in &config.fills {
+        used.entry(f.species).or_insert("a fill");
+    }
+    for p in &config.particles {
+        used.entry(p.species).or_insert("a single particle");
+    }
+    if let Some(w) = &config.walls {
+        used.entry(w.species).or_insert("the walls");
+    }
+    for c in config.cells.iter().filter_map(|c| c.cytosol) {
+        used.entry(c.species).or_insert("a cytosol");
+    }
     for (k, cell) in config.cells.iter().enumerate() {
         let m = cell.membrane;
-        let other = if config.fills.iter().any(|f| f.species == m) {
-            Some("a fill")
-        } else if config.particles.iter().any(|p| p.species == m) {
-            Some("a single particle")
-        } else if config.walls.is_some_and(|w| w.species == m) {
-            Some("the walls")
-        } else if config
-            .cells
-            .iter()
-            .any(|c| c.cytosol.is_some_and(|c| c.species == m))
-        {
-            Some("a cytosol")
-        } else {
-            None
-        };
+        let other = used.get(&m);
         if let Some(other) = other {
             return Err(Error::CellPlacement {
                 cell: k,

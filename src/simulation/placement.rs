@@ -349,35 +349,35 @@ fn resolve_cell(
     })
 }
 
-/// Every cell of the scene resolved ([`ResolvedCell`]), in order, and checked against the
-/// earlier ones: two overlapping cells are [`Error::CellOverlap`] (placing the second would
-/// remove the first one's beads and cytosol as fluid inside it).
+/// Every cell of the scene resolved ([`ResolvedCell`]), in order, then checked against each
+/// other: two overlapping cells are [`Error::CellOverlap`] (placing the second would remove the
+/// first one's beads and cytosol as fluid inside it), the pair with the lowest second index
+/// (then first) reported.
 pub(crate) fn resolve_cells(
     scene: &Scene,
     domain: &Domain,
     walls: Option<&WallGeometry>,
 ) -> Result<Vec<ResolvedCell>> {
-    let mut cells: Vec<ResolvedCell> = Vec::with_capacity(scene.cells.len());
-    for (k, config) in scene.cells.iter().enumerate() {
-        let cell = resolve_cell(k, config, scene, domain, walls)?;
-        for (j, earlier) in cells.iter().enumerate() {
-            if let Some(reason) = overlap(earlier, &cell, domain) {
-                return Err(Error::CellOverlap {
-                    first: j,
-                    second: k,
-                    reason,
-                });
-            }
-        }
-        cells.push(cell);
+    let cells = scene
+        .cells
+        .iter()
+        .enumerate()
+        .map(|(k, config)| resolve_cell(k, config, scene, domain, walls))
+        .collect::<Result<Vec<_>>>()?;
+    if let Some((first, second, reason)) = first_overlap(&cells, domain) {
+        return Err(Error::CellOverlap {
+            first,
+            second,
+            reason,
+        });
     }
     Ok(cells)
 }
 
-/// Where cells `a` and `b` overlap (a bead of one inside the other, or two membrane segments
-/// crossing), in any periodic image of `b` next to `a`; `None` if they do not.
-fn overlap(a: &ResolvedCell, b: &ResolvedCell, domain: &Domain) -> Option<String> {
-    use crate::cells::geometry::point_in_polygon;
+/// The overlapping pair of cells `(first, second, where)` with the lowest `(second, first)`,
+/// over every periodic image: bounding boxes (and their images) are swept along x, so only
+/// boxes that meet along x are compared, and only those that meet are tested exactly.
+fn first_overlap(cells: &[ResolvedCell], domain: &Domain) -> Option<(usize, usize, String)> {
     let size = domain.size();
     let [px, py] = domain.periodic_axes();
     let shifts = |periodic: bool, l: Real| {
@@ -387,51 +387,93 @@ fn overlap(a: &ResolvedCell, b: &ResolvedCell, domain: &Domain) -> Option<String
             vec![0.0]
         }
     };
+    // (box lower x, cell, shift) for every image of every cell.
+    let mut entries: Vec<(Real, usize, Vector)> = Vec::new();
+    for (i, c) in cells.iter().enumerate() {
+        for sx in shifts(px, size.x) {
+            for sy in shifts(py, size.y) {
+                entries.push((c.lo.x + sx, i, Vector::new(sx, sy)));
+            }
+        }
+    }
+    entries.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let boxes_meet_y = |a: usize, sa: Vector, b: usize, sb: Vector| {
+        cells[a].lo.y + sa.y <= cells[b].hi.y + sb.y && cells[b].lo.y + sb.y <= cells[a].hi.y + sa.y
+    };
+    let mut best: Option<(usize, usize, String)> = None;
+    let mut active: Vec<(usize, Vector)> = Vec::new();
+    for &(lo_x, i, si) in &entries {
+        active.retain(|&(j, sj)| cells[j].hi.x + sj.x >= lo_x);
+        for &(j, sj) in &active {
+            // One image of the pair in the box itself; the other cell shifted relative to it.
+            if i == j || (si != Vector::ZERO && sj != Vector::ZERO) || !boxes_meet_y(i, si, j, sj) {
+                continue;
+            }
+            let (first, second, shift) = if j < i {
+                (j, i, si - sj)
+            } else {
+                (i, j, sj - si)
+            };
+            if best
+                .as_ref()
+                .is_some_and(|&(f, s, _)| (s, f) <= (second, first))
+            {
+                continue;
+            }
+            if let Some(reason) = overlap(&cells[first], &cells[second], shift) {
+                best = Some((first, second, reason));
+            }
+        }
+        active.push((i, si));
+    }
+    best
+}
+
+/// Where cell `a` and the image `b + shift` of cell `b` overlap (a bead of one inside the
+/// other, or two membrane segments crossing); `None` if they do not.
+fn overlap(a: &ResolvedCell, b: &ResolvedCell, shift: Vector) -> Option<String> {
+    use crate::cells::geometry::point_in_polygon;
     let boxes_meet = |lo1: Vector, hi1: Vector, lo2: Vector, hi2: Vector| {
         lo1.x <= hi2.x && lo2.x <= hi1.x && lo1.y <= hi2.y && lo2.y <= hi1.y
     };
-    for sx in shifts(px, size.x) {
-        for sy in shifts(py, size.y) {
-            let shift = Vector::new(sx, sy);
-            if !boxes_meet(a.lo, a.hi, b.lo + shift, b.hi + shift) {
-                continue;
-            }
-            let image: Vec<Vector> = b.beads.iter().map(|&p| p + shift).collect();
-            if let Some(m) = image.iter().position(|&p| point_in_polygon(&a.beads, p)) {
+    if !boxes_meet(a.lo, a.hi, b.lo + shift, b.hi + shift) {
+        return None;
+    }
+    let image: Vec<Vector> = b.beads.iter().map(|&p| p + shift).collect();
+    if let Some(m) = image.iter().position(|&p| point_in_polygon(&a.beads, p)) {
+        return Some(format!(
+            "bead {m} of the second at ({}, {}) lies inside the first",
+            image[m].x, image[m].y
+        ));
+    }
+    if let Some(m) = a.beads.iter().position(|&p| point_in_polygon(&image, p)) {
+        return Some(format!(
+            "bead {m} of the first at ({}, {}) lies inside the second",
+            a.beads[m].x, a.beads[m].y
+        ));
+    }
+    let (na, nb) = (a.beads.len(), image.len());
+    for i in 0..na {
+        let (p1, p2) = (a.beads[i], a.beads[(i + 1) % na]);
+        let (lo, hi) = (p1.min(p2), p1.max(p2));
+        if !boxes_meet(lo, hi, b.lo + shift, b.hi + shift) {
+            continue;
+        }
+        for j in 0..nb {
+            let (q1, q2) = (image[j], image[(j + 1) % nb]);
+            if crate::membrane::ring::segments_touch(p1, p2, q1, q2) {
                 return Some(format!(
-                    "bead {m} of the second at ({}, {}) lies inside the first",
-                    image[m].x, image[m].y
+                    "bond {i} of the first crosses bond {j} of the second near ({}, {})",
+                    p1.x, p1.y
                 ));
-            }
-            if let Some(m) = a.beads.iter().position(|&p| point_in_polygon(&image, p)) {
-                return Some(format!(
-                    "bead {m} of the first at ({}, {}) lies inside the second",
-                    a.beads[m].x, a.beads[m].y
-                ));
-            }
-            let (na, nb) = (a.beads.len(), image.len());
-            for i in 0..na {
-                let (p1, p2) = (a.beads[i], a.beads[(i + 1) % na]);
-                let (lo, hi) = (p1.min(p2), p1.max(p2));
-                if !boxes_meet(lo, hi, b.lo + shift, b.hi + shift) {
-                    continue;
-                }
-                for j in 0..nb {
-                    let (q1, q2) = (image[j], image[(j + 1) % nb]);
-                    if crate::membrane::ring::segments_touch(p1, p2, q1, q2) {
-                        return Some(format!(
-                            "bond {i} of the first crosses bond {j} of the second near ({}, {})",
-                            p1.x, p1.y
-                        ));
-                    }
-                }
             }
         }
     }
     None
 }
 
-/// Places cell `k` resolved as `cell`: removal of the fluid inside, beads, cytosol fill.
+/// Places cell `k` resolved as `cell` (the fluid inside is already removed): beads, cytosol
+/// fill.
 fn place_cell(
     k: usize,
     config: &CellConfig,
@@ -458,16 +500,6 @@ fn place_cell(
         cytosol: count,
     } = cell;
     let extent = hi - lo;
-    // The cell's frame: points are brought next to the cell before the inside test.
-    let centre = config.centroid;
-    let local = |p: Vector| centre + domain.minimum_image(p - centre);
-    let inside = |p: Vector| crate::cells::geometry::point_in_polygon(&beads, local(p));
-    // Remove the fluid (mobile particles) inside the cell.
-    let mobile: Vec<bool> = species.iter().map(|(_, s)| s.mobile).collect();
-    let keep: Vec<bool> = (0..particles.len())
-        .map(|i| !(mobile[particles.species[i].index()] && inside(particles.position[i])))
-        .collect();
-    particles.retain(|i| keep[i]);
     let mut bead_ids = Vec::with_capacity(beads.len());
     let mass = membrane.mass;
     for &b in &beads {
@@ -510,6 +542,101 @@ fn place_cell(
     }
     cytosol_ids.sort_unstable();
     Cell::from_config(config, &model, &beads, bead_ids, cytosol_ids, substeps)
+}
+
+/// Removes the mobile particles (the fills' and single particles: nothing else is placed yet)
+/// inside any cell, each tested in the cell's frame (brought next to its centroid by the
+/// minimum image). Cells do not overlap, so removing the fluid of every cell before any bead is
+/// placed removes what removing it cell by cell would; the particles are binned first, so each
+/// cell tests only those near its bounding box instead of all of them.
+fn remove_fluid_inside(
+    config: &Scene,
+    cells: &[ResolvedCell],
+    domain: &Domain,
+    particles: &mut Particles,
+) {
+    use crate::cells::geometry::point_in_polygon;
+    if cells.is_empty() {
+        return;
+    }
+    let n = particles.len();
+    let size = domain.size();
+    let periodic = domain.periodic_axes();
+    // About one particle per bin, at most 2^22 bins along the larger side.
+    let side = (domain.area() / n.max(1) as Real).sqrt().max(1e-300);
+    let bins = [
+        ((size.x / side).floor() as usize).clamp(1, 1 << 22),
+        ((size.y / side).floor() as usize).clamp(1, 1 << 22),
+    ];
+    let bins = [
+        bins[0],
+        bins[1].min((4 * n.max(1)).div_ceil(bins[0]).max(1)),
+    ];
+    let bin_of = |x: Real, axis: usize| {
+        let l = if axis == 0 { size.x } else { size.y };
+        ((x / l * bins[axis] as Real).floor() as i64).clamp(0, bins[axis] as i64 - 1) as usize
+    };
+    // Counting sort of the particle indices by bin.
+    let index = |p: Vector| bin_of(p.y, 1) * bins[0] + bin_of(p.x, 0);
+    let mut start = vec![0u32; bins[0] * bins[1] + 1];
+    for p in &particles.position {
+        start[index(*p) + 1] += 1;
+    }
+    for b in 0..bins[0] * bins[1] {
+        start[b + 1] += start[b];
+    }
+    let mut fill = start.clone();
+    let mut order = vec![0u32; n];
+    for (k, p) in particles.position.iter().enumerate() {
+        let b = index(*p);
+        order[fill[b] as usize] = k as u32;
+        fill[b] += 1;
+    }
+    let mobile: Vec<bool> = config.species.iter().map(|(_, s)| s.mobile).collect();
+    let mut keep = vec![true; n];
+    for (cell, c) in config.cells.iter().zip(cells) {
+        let centre = cell.centroid;
+        // The bins the bounding box covers, one more either side (rounding at bin edges),
+        // wrapped along periodic axes, each once.
+        let range = |axis: usize| -> Vec<usize> {
+            let (l, lo, hi) = if axis == 0 {
+                (size.x, c.lo.x, c.hi.x)
+            } else {
+                (size.y, c.lo.y, c.hi.y)
+            };
+            let nb = bins[axis] as i64;
+            let first = (lo / l * nb as Real).floor() as i64 - 1;
+            let last = (hi / l * nb as Real).floor() as i64 + 1;
+            if last - first + 1 >= nb {
+                return (0..bins[axis]).collect();
+            }
+            (first..=last)
+                .filter_map(|b| {
+                    if periodic[axis] {
+                        Some(b.rem_euclid(nb) as usize)
+                    } else {
+                        (0..nb).contains(&b).then_some(b as usize)
+                    }
+                })
+                .collect()
+        };
+        let (xs, ys) = (range(0), range(1));
+        for &by in &ys {
+            for &bx in &xs {
+                let b = by * bins[0] + bx;
+                for &k in &order[start[b] as usize..start[b + 1] as usize] {
+                    let k = k as usize;
+                    if keep[k] && mobile[particles.species[k].index()] {
+                        let local = centre + domain.minimum_image(particles.position[k] - centre);
+                        if point_in_polygon(&c.beads, local) {
+                            keep[k] = false;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    particles.retain(|i| keep[i]);
 }
 
 /// A 2-D Maxwell–Boltzmann velocity of standard deviation `sd` per component (Box–Muller).
@@ -557,6 +684,7 @@ pub(crate) fn place(
         }
         add_source(Source::Particle(particle), &mut ctx)?;
     }
+    remove_fluid_inside(config, &resolved, domain, &mut ctx.particles);
     let mut cells = Vec::with_capacity(config.cells.len());
     for (k, (cell, r)) in config.cells.iter().zip(resolved).enumerate() {
         cells.push(place_cell(k, cell, r, &mut ctx)?);
