@@ -118,11 +118,8 @@ fn run() -> dpd_rbc::Result<()> {
             }
             sim
         }
-        // Builder errors name the parameter; say which file it came from.
-        None => scene.build().unwrap_or_else(|e| {
-            eprintln!("error: scene `{}`: {e}", path.display());
-            std::process::exit(1);
-        }),
+        // `Scene::build` names the file in its errors (`Error::InScene`).
+        None => scene.build()?,
     };
     if !quiet {
         println!(
