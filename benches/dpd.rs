@@ -5,6 +5,7 @@
 //! `cargo bench --bench dpd` (add `-- step` or `-- pairs` to select).
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use dpd_rbc::forces::DpdForce;
 use dpd_rbc::prelude::*;
 
 fn fluid(particles: usize) -> Simulation {
@@ -33,10 +34,13 @@ fn bench_pairs(c: &mut Criterion) {
     let mut g = c.benchmark_group("pairs");
     g.sample_size(10);
     for n in sizes() {
-        let mut sim = fluid(n);
+        let sim = fluid(n);
+        // The DPD force of the scene, evaluated on its sorted state through the `Force` trait.
+        let mut dpd = sim.force::<DpdForce>().expect("a DPD scene").clone();
+        let mut force = vec![Vector::ZERO; sim.particles().len()];
         g.throughput(Throughput::Elements(sim.particles().len() as u64));
         g.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
-            b.iter(|| sim.recompute_forces())
+            b.iter(|| dpd.add_forces(sim.system(), &mut force).unwrap())
         });
     }
     g.finish();

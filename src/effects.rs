@@ -33,11 +33,11 @@ pub enum Effect {
     MembraneForces,
     /// The membrane as a barrier between cytosol and plasma.
     MembraneBarrier,
-    /// Bounce-back of fluid particles at the walls of a channel ([`crate::boundary`]).
+    /// Bounce-back of fluid particles at the walls of a channel.
     WallBounceBack,
-    /// The adaptive near-wall force ([`crate::boundary::AdaptiveWallForce`]).
+    /// The adaptive near-wall force ([`AdaptiveWallForce`](crate::prelude::AdaptiveWallForce)).
     WallForce,
-    /// Forces on chosen particles ([`crate::forces::ExternalForce`]).
+    /// Forces on chosen particles ([`ExternalForce`](crate::prelude::ExternalForce)).
     ExternalForce,
     /// Checks for non-finite or runaway values.
     StabilityGuard,

@@ -4,8 +4,8 @@
 //! researcher needs to fix the input or the run: the parameter, its value and the reason, or the
 //! step, particle and quantity at which a run went unstable.
 
+use crate::ids::ParticleId;
 use crate::math::{Real, Vector};
-use crate::particles::ParticleId;
 
 /// Errors of dpd-rbc.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

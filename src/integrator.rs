@@ -41,8 +41,8 @@ pub trait Integrator: Send + Sync + std::fmt::Debug {
     fn second_half(&self, system: &mut System, check: Option<Real>) -> bool;
 }
 
-/// Groot & Warren's modified velocity-Verlet scheme with the parameters of
-/// [`System::integrator`] (see the module docs).
+/// Groot & Warren's modified velocity-Verlet scheme with the system's `dt` and `lambda`
+/// ([`System::dt`], [`System::lambda`]; see the module docs).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct GrootWarren;
 
@@ -52,9 +52,13 @@ impl Integrator for GrootWarren {
     }
 
     fn first_half(&self, system: &mut System) {
+        let vv = VelocityVerlet {
+            dt: system.dt,
+            lambda: system.lambda,
+        };
         let p = &mut system.particles;
         kick_drift(
-            &system.integrator,
+            &vv,
             Motion {
                 inv_mass: &system.inv_mass,
                 drift: &system.drift,
@@ -68,9 +72,13 @@ impl Integrator for GrootWarren {
     }
 
     fn second_half(&self, system: &mut System, check: Option<Real>) -> bool {
+        let vv = VelocityVerlet {
+            dt: system.dt,
+            lambda: system.lambda,
+        };
         let p = &mut system.particles;
         kick(
-            &system.integrator,
+            &vv,
             &system.inv_mass,
             &p.species,
             &mut p.velocity,

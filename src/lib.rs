@@ -37,6 +37,7 @@ pub mod error;
 pub mod forces;
 pub mod forcing;
 pub mod guard;
+mod ids;
 pub mod integrator;
 pub mod math;
 pub mod membrane;
@@ -54,6 +55,11 @@ pub mod system;
 pub mod units;
 
 pub use error::{Error, Result};
+
+/// The examples of `docs/architecture.md` (section "Extending"), compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../docs/architecture.md")]
+mod architecture_doctests {}
 pub use simulation::{Simulation, SimulationBuilder};
 
 /// The types most scenes need: the box, species and pair parameters, cells and their
@@ -67,10 +73,11 @@ pub mod prelude {
     pub use crate::error::{Error, Result};
     pub use crate::forces::{ExternalForce, Force};
     pub use crate::forcing::{BodyForce, InitialFlow};
+    pub use crate::guard::{GuardSettings, StabilityReport};
     pub use crate::integrator::Integrator;
     pub use crate::math::{Real, Vector};
     pub use crate::membrane::{EnergyTerm, MembraneModel, check_gradient};
-    pub use crate::observe::{BlockAverage, Observer};
+    pub use crate::observe::{BlockAverage, Observer, Schedule};
     pub use crate::particles::{ParticleId, SpeciesId};
     pub use crate::presets::{ChannelCell, ShearCell};
     pub use crate::scene::Scene;

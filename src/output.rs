@@ -20,44 +20,11 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use serde::{Deserialize, Serialize};
-
 use crate::error::{Error, Result};
 use crate::math::Vector;
-use crate::observe::Observer;
+pub use crate::scene::{Format, OutputSpec};
+use crate::simulation::Observer;
 use crate::simulation::Simulation;
-
-/// An output format.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Format {
-    /// Extended XYZ (OVITO).
-    Xyz,
-    /// Legacy VTK polydata (ParaView).
-    Vtk,
-    /// CSV of observables.
-    Csv,
-}
-
-/// What a run writes and how often (a scene file's `[output]` table).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct OutputSpec {
-    /// Steps to run.
-    pub steps: u64,
-    /// Write a frame every this many steps (and at step 0); at least 1.
-    pub every: u64,
-    /// The formats (default all three).
-    #[serde(default = "all_formats")]
-    pub formats: Vec<Format>,
-    /// Also save a checkpoint `checkpoint.ckpt` at the end of the run (default false).
-    #[serde(default)]
-    pub checkpoint: bool,
-}
-
-fn all_formats() -> Vec<Format> {
-    vec![Format::Xyz, Format::Vtk, Format::Csv]
-}
 
 /// Writes frames into a directory (see the module docs for the files).
 #[derive(Debug)]

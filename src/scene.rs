@@ -1,8 +1,8 @@
-//! Scenes: everything a [`SimulationBuilder`] is told, as one plain-data type that is also the
+//! Scenes: everything a [`SimulationBuilder`](crate::SimulationBuilder) is told, as one plain-data type that is also the
 //! scene file format (TOML or JSON).
 //!
 //! A [`Scene`] is the builder's own configuration: builder calls fill it in, a scene file
-//! deserialises into it, presets ([`crate::presets`]) produce it, and a checkpoint stores it.
+//! deserialises into it, the presets produce it, and a checkpoint stores it.
 //! Species are named in files, and every other table refers to them by name (see
 //! [`SpeciesId`]). Unknown keys and wrong types are [`Error::SceneFile`] errors naming the key
 //! and, for TOML, the line and column; the values themselves are validated by the builder
@@ -63,9 +63,7 @@ use crate::guard::GuardSettings;
 use crate::integrator::VelocityVerlet;
 use crate::math::{Real, Vector};
 use crate::membrane::DeflationProtocol;
-use crate::output::OutputSpec;
 use crate::particles::{ParticleId, SpeciesId, with_species_names};
-use crate::simulation::{Simulation, SimulationBuilder};
 use crate::species::{InteractionMatrix, SpeciesTable};
 
 /// A whole scene: what the builder is told, plus what a run writes.
@@ -96,7 +94,7 @@ pub struct Scene {
     /// Seed of placement, initial velocities and noise.
     #[serde(default)]
     pub seed: u64,
-    /// Sum the pair virials every step ([`SimulationBuilder::track_virial`]).
+    /// Sum the pair virials every step ([`SimulationBuilder::track_virial`](crate::SimulationBuilder::track_virial)).
     #[serde(default)]
     pub track_virial: bool,
     /// Fills, in order.
@@ -125,7 +123,7 @@ pub struct Scene {
     /// simulation: run with [`DeflationProtocol::run`].
     #[serde(default)]
     pub deflation: Option<DeflationProtocol>,
-    /// What a run writes (read by `examples/run_scene.rs` and [`crate::output`]).
+    /// What a run writes (read by `examples/run_scene.rs` and the output writer).
     #[serde(default)]
     pub output: Option<OutputSpec>,
     /// Where the scene was read from (names the file in errors); not part of the file.
@@ -205,6 +203,38 @@ pub struct PlacedParticle {
     /// Explicit stable id (needs a velocity); default the next free id.
     #[serde(default)]
     pub id: Option<ParticleId>,
+}
+
+/// An output format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Format {
+    /// Extended XYZ (OVITO).
+    Xyz,
+    /// Legacy VTK polydata (ParaView).
+    Vtk,
+    /// CSV of observables.
+    Csv,
+}
+
+/// What a run writes and how often (a scene file's `[output]` table).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSpec {
+    /// Steps to run.
+    pub steps: u64,
+    /// Write a frame every this many steps (and at step 0); at least 1.
+    pub every: u64,
+    /// The formats (default all three).
+    #[serde(default = "all_formats")]
+    pub formats: Vec<Format>,
+    /// Also save a checkpoint `checkpoint.ckpt` at the end of the run (default false).
+    #[serde(default)]
+    pub checkpoint: bool,
+}
+
+fn all_formats() -> Vec<Format> {
+    vec![Format::Xyz, Format::Vtk, Format::Csv]
 }
 
 /// The species names of a scene text, read leniently before the whole scene is: names in the
@@ -294,21 +324,8 @@ impl Scene {
         })
     }
 
-    fn origin(&self) -> String {
+    pub(crate) fn origin(&self) -> String {
         self.origin.clone().unwrap_or_else(|| "<scene>".into())
-    }
-
-    /// The builder of this scene (add user parts or change options before `build()`).
-    pub fn builder(&self) -> SimulationBuilder {
-        SimulationBuilder::from_scene(self.clone())
-    }
-
-    /// Builds the simulation ([`builder`](Self::builder) then `build()`); errors name the file.
-    pub fn build(&self) -> Result<Simulation> {
-        self.builder().build().map_err(|e| Error::InScene {
-            path: self.origin(),
-            source: Box::new(e),
-        })
     }
 
     /// The integrator's parameters (`dt`, `lambda`).

@@ -1,6 +1,6 @@
 //! The simulated [`System`]: particles, cells and the clock, with the fixed setting they live
 //! in (box, species, temperature, time step). Every part of a step (the integrator, each
-//! [`Force`](crate::forces::Force), each [`Boundary`](crate::boundary::Boundary)) reads and
+//! [`Force`](crate::prelude::Force), each [`Boundary`](crate::prelude::Boundary)) reads and
 //! changes the system through this one type, so a part written outside the crate sees exactly
 //! what the built-in parts see.
 //!
@@ -10,7 +10,6 @@
 use crate::cells::Cell;
 use crate::domain::Domain;
 use crate::dpd::noise::Seed;
-use crate::integrator::VelocityVerlet;
 use crate::math::{Real, Vector};
 use crate::neighbors::CellList;
 use crate::particles::{ParticleId, Particles, SpeciesId};
@@ -24,7 +23,10 @@ pub struct System {
     /// Per species: `1 / m`, or 0 for frozen species.
     pub(crate) inv_mass: Vec<Real>,
     pub(crate) kt: Real,
-    pub(crate) integrator: VelocityVerlet,
+    /// Time step `dt` (`t_DPD`).
+    pub(crate) dt: Real,
+    /// Groot-Warren predictor `lambda`.
+    pub(crate) lambda: Real,
     pub(crate) seed: Seed,
     pub(crate) step: u64,
     pub(crate) particles: Particles,
@@ -91,12 +93,12 @@ impl System {
 
     /// Time step `dt` (`t_DPD`).
     pub fn dt(&self) -> Real {
-        self.integrator.dt
+        self.dt
     }
 
-    /// The integrator's parameters.
-    pub fn integrator(&self) -> &VelocityVerlet {
-        &self.integrator
+    /// The Groot-Warren predictor `lambda` (1/2: plain velocity-Verlet).
+    pub fn lambda(&self) -> Real {
+        self.lambda
     }
 
     /// The noise seed.
@@ -112,7 +114,7 @@ impl System {
 
     /// Simulated time `step() * dt` (`t_DPD`).
     pub fn time(&self) -> Real {
-        self.step as Real * self.integrator.dt
+        self.step as Real * self.dt
     }
 
     /// The particles, in storage order.

@@ -51,7 +51,7 @@ impl Boundary for MembraneBarrier {
             let p = &mut system.particles;
             let mut input = BarrierInput {
                 domain: &system.domain,
-                dt: system.integrator.dt,
+                dt: system.dt,
                 position: &mut p.position,
                 velocity: &mut p.velocity,
                 predicted: &mut p.predicted_velocity,

@@ -47,7 +47,7 @@ impl Force for MembraneForces {
 
     fn advance(&mut self, system: &mut System) -> Result<()> {
         let dt = system.dt();
-        let lambda = system.integrator.lambda;
+        let lambda = system.lambda;
         for c in 0..system.cells.len() {
             let idx = system.bead_indices(c);
             let im = system.inv_mass[system.cells[c].membrane.index()];

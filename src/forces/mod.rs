@@ -87,12 +87,10 @@ use crate::system::System;
 ///   before the boundaries, and may move the particles it owns.
 /// - [`prepare`](Force::prepare) runs after the cell sort, before any force of the step: a
 ///   force that learns from the state (the adaptive wall force) samples it here, so that
-///   re-evaluating the forces of one state ([`Simulation::recompute_forces`]) is idempotent.
+///   re-evaluating the forces of one state (as the builder and a benchmark do) is idempotent.
 /// - [`limits`](Force::limits) reports the force's stiffness as time-step limits (refused at
 ///   build time when enforced and exceeded); [`check`](Force::check) is its part of the
 ///   stability guard, run on guarded steps after the closing kick.
-///
-/// [`Simulation::recompute_forces`]: crate::Simulation::recompute_forces
 pub trait Force: Any + Send + Sync + Debug {
     /// A short, stable name (`"dpd"`, `"body-force"`, ...), used in errors and checkpoints.
     fn name(&self) -> &'static str;

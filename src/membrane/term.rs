@@ -2,7 +2,7 @@
 //! beads, all the gradient checker and the minimiser need) and [`MembraneTerm`] (an
 //! `EnergyTerm` that can run in a cell: it also knows its bead count and how stiff it is), and
 //! [`UserTerm`], the shared handle by which a term defined outside this crate joins a
-//! [`MembraneModel`](super::MembraneModel) or a [`CellConfig`](crate::cells::CellConfig).
+//! [`MembraneModel`](super::MembraneModel) or a [`CellConfig`](crate::prelude::CellConfig).
 
 use std::fmt::Debug;
 use std::sync::Arc;
@@ -73,8 +73,8 @@ impl<T: EnergyTerm + ?Sized> EnergyTerm for Arc<T> {
 /// another count) and an upper estimate of its stiffness, from which the model's highest bead
 /// frequency [`MembraneModel::omega_max`](super::MembraneModel::omega_max) follows:
 /// `omega_max^2 m = sum over the terms of stiffness`. That frequency sets the automatic sub-step
-/// count ([`Substeps::Auto`](crate::cells::Substeps::Auto)) and the membrane's time-step limit in
-/// the [`StabilityReport`](crate::guard::StabilityReport), so an estimate that is too low lets a
+/// count ([`Substeps::Auto`](crate::prelude::Substeps::Auto)) and the membrane's time-step limit in
+/// the [`StabilityReport`](crate::prelude::StabilityReport), so an estimate that is too low lets a
 /// run go unstable and one that is too high costs sub-steps.
 ///
 /// `Send + Sync` because cells are stepped on worker threads, `Debug` because a
@@ -101,7 +101,7 @@ impl<T: MembraneTerm + ?Sized> MembraneTerm for Arc<T> {
 }
 
 /// A membrane term defined outside this crate, held by a [`MembraneModel`](super::MembraneModel)
-/// or a [`CellConfig`](crate::cells::CellConfig): a shared pointer, so cloning a model or a
+/// or a [`CellConfig`](crate::prelude::CellConfig): a shared pointer, so cloning a model or a
 /// configuration shares the term, and two `UserTerm`s are equal when they are the same term
 /// (pointer identity; a term need not implement `PartialEq`).
 ///

@@ -2,6 +2,7 @@
 
 use std::any::Any;
 
+use super::Observer;
 use super::Simulation;
 use crate::boundary::{Boundary, MembraneBarrier};
 use crate::cells::Cell;
@@ -15,7 +16,6 @@ use crate::forces::{DpdForce, Force};
 use crate::guard::{GoodState, StabilityReport};
 use crate::integrator::VelocityVerlet;
 use crate::math::{Real, Vector};
-use crate::observe::Observer;
 use crate::particles::{Particles, SpeciesId};
 use crate::species::SpeciesTable;
 use crate::system::System;
@@ -105,13 +105,13 @@ impl Simulation {
     pub fn set_dt(&mut self, dt: Real) -> Result<()> {
         let vv = VelocityVerlet {
             dt,
-            ..self.system.integrator
+            lambda: self.system.lambda,
         };
         vv.validate()?;
         let report = self.compute_report(dt)?;
         report.check()?;
         self.report = report;
-        self.system.integrator = vv;
+        self.system.dt = vv.dt;
         self.scene.dt = dt;
         Ok(())
     }
@@ -185,8 +185,11 @@ impl Simulation {
     }
 
     /// The integrator parameters.
-    pub fn integrator(&self) -> &VelocityVerlet {
-        &self.system.integrator
+    pub fn integrator(&self) -> VelocityVerlet {
+        VelocityVerlet {
+            dt: self.system.dt,
+            lambda: self.system.lambda,
+        }
     }
 
     /// Target `kT` of the thermostat.

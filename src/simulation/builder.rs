@@ -1,6 +1,7 @@
 //! The [`SimulationBuilder`]: by-value setters, then one [`build`](SimulationBuilder::build)
 //! that validates the scene and assembles the parts of its step.
 
+use super::Observer;
 use super::Simulation;
 use super::placement;
 use crate::boundary::{
@@ -18,7 +19,6 @@ use crate::guard::{GoodState, StabilityReport};
 use crate::integrator::GrootWarren;
 use crate::math::{Real, Vector};
 use crate::neighbors::{CellGrid, CellList};
-use crate::observe::Observer;
 use crate::particles::{ParticleId, Particles, SpeciesId};
 use crate::scene::{Fill, PlacedParticle, Scene};
 use crate::species::{InteractionMatrix, SpeciesTable};
@@ -251,9 +251,9 @@ impl SimulationBuilder {
         for f in &sim.forces {
             f.validate(&sim.system)?;
         }
-        sim.report = sim.compute_report(sim.system.integrator.dt)?;
+        sim.report = sim.compute_report(sim.system.dt)?;
         sim.report.check()?;
-        sim.recompute_forces_checked()?;
+        sim.recompute_forces()?;
         sim.init_membrane_forces()?;
         if let Some(good) = sim.good.as_mut() {
             let p = &sim.system.particles;
@@ -274,7 +274,7 @@ impl SimulationBuilder {
         let cells = cells(&self.scene)?;
         let mut sim = self.assemble(scene, particles, cells)?;
         sim.system.rebuild_index();
-        sim.report = sim.compute_report(sim.system.integrator.dt)?;
+        sim.report = sim.compute_report(sim.system.dt)?;
         sim.system.cell_list.sort(&mut sim.system.particles);
         sim.system.rebuild_index();
         Ok(sim)
@@ -350,7 +350,8 @@ impl SimulationBuilder {
             species: config.species.clone(),
             inv_mass,
             kt: config.kt,
-            integrator: config.integrator(),
+            dt: config.dt,
+            lambda: config.lambda,
             seed: Seed(config.seed),
             step: 0,
             particles,
@@ -486,5 +487,20 @@ impl SimulationBuilder {
             scene,
             ..Self::default()
         }
+    }
+}
+
+impl Scene {
+    /// The builder of this scene (add user parts or change options before `build()`).
+    pub fn builder(&self) -> SimulationBuilder {
+        SimulationBuilder::from_scene(self.clone())
+    }
+
+    /// Builds the simulation ([`builder`](Self::builder) then `build()`); errors name the file.
+    pub fn build(&self) -> Result<Simulation> {
+        self.builder().build().map_err(|e| Error::InScene {
+            path: self.origin(),
+            source: Box::new(e),
+        })
     }
 }

@@ -31,6 +31,7 @@ mod walls;
 
 pub use builder::SimulationBuilder;
 
+use std::any::Any;
 use std::time::Instant;
 
 use crate::boundary::Boundary;
@@ -40,7 +41,6 @@ use crate::forces::Force;
 use crate::guard::{GoodState, StabilityReport};
 use crate::integrator::Integrator;
 use crate::math::{Real, Vector};
-use crate::observe::Observer;
 use crate::system::System;
 
 /// A running simulation: the [`System`] and the parts that advance it.
@@ -178,15 +178,8 @@ impl Simulation {
         Ok(())
     }
 
-    /// Re-evaluates every force of the current state (idempotent: same step, same noise). Steps
-    /// do this themselves; it is public for benchmarks and analysis of the force stage alone.
-    /// A force that fails (a user force naming a particle the scene lacks) leaves the forces
-    /// as far as they got; [`step`](Self::step) reports such errors.
-    pub fn recompute_forces(&mut self) {
-        let _ = self.recompute_forces_checked();
-    }
-
-    pub(crate) fn recompute_forces_checked(&mut self) -> Result<()> {
+    /// Re-evaluates every force of the current state (idempotent: same step, same noise).
+    pub(crate) fn recompute_forces(&mut self) -> Result<()> {
         let t = Instant::now();
         self.system.sort_by_cell();
         self.timings.add(Stage::CellList, t.elapsed());
@@ -291,5 +284,66 @@ fn with_hint(e: Error, report: &StabilityReport) -> Error {
             hint: format!("{hint}; {}", report.hint()),
         },
         other => other,
+    }
+}
+
+/// Something that looks at a running simulation every [`every`](Observer::every) steps.
+///
+/// The contract:
+/// - [`observe`](Observer::observe) is called after each step `n` for which
+///   [`is_due(n)`](Observer::is_due) holds: `n >= phase()` and `(n - phase())` a multiple of
+///   `every()` (with the default phase 0, after every step whose count is a multiple of
+///   `every()`); it reads the state through the simulation's public API and must not change
+///   the trajectory;
+/// - [`finish`](Observer::finish) is called once at the end of a run (after the last step of
+///   [`Simulation::run_with`], when every step succeeded);
+/// - an error from either stops the run and is returned;
+/// - observers are [`Send`]: the step, and the observers with it, may run on a pool thread;
+/// - [`as_any`](Observer::as_any) returns `self`, so that a holder of `dyn Observer`s can hand
+///   back the concrete type (`observer.as_any().downcast_ref::<ChannelProfile>()`).
+pub trait Observer: Send {
+    /// A short name for reports (`"channel_profile"`, ...).
+    fn name(&self) -> &str;
+    /// The interval in steps (at least 1).
+    fn every(&self) -> u64;
+    /// The first step the observer is due at; 0 (the default) makes it due at the multiples of
+    /// [`every`](Observer::every). See [`Schedule`](crate::prelude::Schedule).
+    fn phase(&self) -> u64 {
+        0
+    }
+    /// `true` if the observer is due after step `step` (see the trait docs).
+    fn is_due(&self, step: u64) -> bool {
+        let phase = self.phase();
+        step >= phase && (step - phase).is_multiple_of(self.every().max(1))
+    }
+    /// Looks at the state after a step it is due at.
+    fn observe(&mut self, sim: &Simulation) -> Result<()>;
+    /// Called once at the end of a run (default: nothing).
+    fn finish(&mut self, sim: &Simulation) -> Result<()> {
+        let _ = sim;
+        Ok(())
+    }
+    /// `self`, for downcasting to the concrete observer.
+    fn as_any(&self) -> &dyn Any;
+}
+
+impl Simulation {
+    /// Advances `steps` steps, calling after each step every observer that is due then (see
+    /// [`Observer`]; in the order given), and each observer's [`finish`](Observer::finish) after
+    /// the last step. Stops at the first error of a step or an observer.
+    pub fn run_with(&mut self, steps: u64, observers: &mut [&mut dyn Observer]) -> Result<()> {
+        for _ in 0..steps {
+            self.step()?;
+            let n = self.step_count();
+            for o in observers.iter_mut() {
+                if o.is_due(n) {
+                    o.observe(self)?;
+                }
+            }
+        }
+        for o in observers.iter_mut() {
+            o.finish(self)?;
+        }
+        Ok(())
     }
 }

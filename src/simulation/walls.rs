@@ -75,7 +75,7 @@ impl Simulation {
         // `v~`, or for lambda = 1/2 the half-kicked `v - dt/2 f/m`. The fully kicked velocities
         // already carry half of that friction, and its phase per step is O(1) at gamma = 45.
         let used: Vec<Vector> = if p.predicted_velocity.is_empty() {
-            let half = 0.5 * self.system.integrator.dt;
+            let half = 0.5 * self.system.dt;
             (0..p.len())
                 .map(|k| {
                     let im = inv_mass[p.species[k].index()];
