@@ -4,15 +4,19 @@
 //! Mech. Chem. Biosyst. 1, 169 (2004), in 2-D).
 //!
 //! ```text
-//! cargo run --release --example stretch -- [--forces 0,25,50,100,200,400] [--group 4]
-//!     [--equilibrate 1500] [--steps 3000] [--seed 1] [--threads N] [--out DIR] [--json]
+//! cargo run --release --example stretch -- [--forces 0,2,4,6,8,16,32,64] [--group 4]
+//!     [--warmup 3000] [--equilibrate 1500] [--steps 4000] [--linear-up-to 8] [--seed 1]
+//!     [--threads N] [--out DIR] [--json]
 //! ```
 //!
 //! Forces are totals per group in `kT / r_c` (4.1 fN at kT = 4.1e-21 J, r_c = 1 um), each
 //! shared equally by the group's `--group` beads; the pull is an
 //! [`ExternalForce`](dpd_rbc::forces::ExternalForce) changed between steps, so one simulation
-//! runs the whole force ramp. Writes `stretch.csv` (force, axial and transverse diameter with
-//! their standard errors) and `stretch.svg` under DIR (default `out/stretch/`).
+//! runs the whole force ramp. The small-force response is a least-squares line through the
+//! points with `F <= --linear-up-to`, weighted by their standard errors; `chi2_per_dof` near 1
+//! says the response there is linear within the thermal noise. Writes `stretch.csv` (force,
+//! axial and transverse diameter with their standard errors) and `stretch.svg` under DIR
+//! (default `out/stretch/`).
 
 mod common;
 
@@ -26,22 +30,28 @@ use dpd_rbc::presets::{deflated_shape, fluids};
 /// (up to about 12 r_c) well away from its images.
 const BOX: (f64, f64) = (28.0, 16.0);
 
-/// Diameters of a bead ring along x (axial) and y (transverse), `r_c`.
-fn diameters(beads: &[Vector]) -> (f64, f64) {
-    let (lo, hi) = beads.iter().fold(
-        (
-            Vector::splat(f64::INFINITY),
-            Vector::splat(f64::NEG_INFINITY),
-        ),
-        |(lo, hi), b| (lo.min(*b), hi.max(*b)),
-    );
-    (hi.x - lo.x, hi.y - lo.y)
+/// Diameters of a bead ring (`r_c`) along the line from the centroid of the beads `left` to
+/// that of `right` (axial: the pulling direction in the cell's own frame, which turns with the
+/// cell) and across it (transverse). `left`, `right`: ring indices.
+fn diameters(beads: &[Vector], left: &[usize], right: &[usize]) -> (f64, f64) {
+    let centroid = |g: &[usize]| g.iter().map(|&k| beads[k]).sum::<Vector>() / g.len() as f64;
+    let u = (centroid(right) - centroid(left)).normalize_or(Vector::X);
+    let n = Vector::new(-u.y, u.x);
+    let extent = |e: Vector| {
+        let (lo, hi) = beads
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), b| {
+                (lo.min(b.dot(e)), hi.max(b.dot(e)))
+            });
+        hi - lo
+    };
+    (extent(u), extent(n))
 }
 
 fn main() {
     let args = Args::parse(&["json"]);
     let forces: Vec<f64> = args
-        .get::<String>("forces", "0,25,50,100,200,400".into())
+        .get::<String>("forces", "0,2,4,6,8,16,32,64".into())
         .split(',')
         .map(|f| {
             f.trim()
@@ -50,8 +60,10 @@ fn main() {
         })
         .collect();
     let group: usize = args.get("group", 4);
+    let warmup: u64 = args.get("warmup", 3000);
     let equilibrate: u64 = args.get("equilibrate", 1500);
-    let steps: u64 = args.get("steps", 3000);
+    let steps: u64 = args.get("steps", 4000);
+    let linear_up_to: f64 = args.get("linear-up-to", 8.0);
     let seed: u64 = args.get("seed", 1);
     let json = args.flag("json");
     args.apply_threads();
@@ -79,11 +91,11 @@ fn main() {
         let ids = sim.cells()[0].beads().to_vec();
         let mut order: Vec<usize> = (0..beads.len()).collect();
         order.sort_by(|&a, &b| beads[a].x.total_cmp(&beads[b].x));
-        let left: Vec<ParticleId> = order[..group].iter().map(|&k| ids[k]).collect();
-        let right: Vec<ParticleId> = order[order.len() - group..]
-            .iter()
-            .map(|&k| ids[k])
-            .collect();
+        let left_ring: Vec<usize> = order[..group].to_vec();
+        let right_ring: Vec<usize> = order[order.len() - group..].to_vec();
+        let left: Vec<ParticleId> = left_ring.iter().map(|&k| ids[k]).collect();
+        let right: Vec<ParticleId> = right_ring.iter().map(|&k| ids[k]).collect();
+        sim.run(warmup)?;
         let mut rows = Vec::new();
         for &f in &forces {
             let pull = sim
@@ -95,7 +107,8 @@ fn main() {
             let (mut axial, mut transverse) = (BlockAverage::new(), BlockAverage::new());
             for _ in 0..steps / 10 {
                 sim.run(10)?;
-                let (a, t) = diameters(&sim.cell_beads(0).unwrap_or_default());
+                let beads = sim.cell_beads(0).unwrap_or_default();
+                let (a, t) = diameters(&beads, &left_ring, &right_ring);
                 axial.push(a);
                 transverse.push(t);
             }
@@ -117,12 +130,29 @@ fn main() {
     let transverse: Vec<f64> = rows.iter().map(|r| r.2.mean()).collect();
     let axial_err: Vec<f64> = rows.iter().map(|r| r.1.standard_error(blocks)).collect();
     let transverse_err: Vec<f64> = rows.iter().map(|r| r.2.standard_error(blocks)).collect();
-    // The small-force response: the slope of the first two non-zero forces' secant from F = 0.
-    let slope = |d: &[f64]| (d.len() > 1).then(|| (d[1] - d[0]) / (forces[1] - forces[0]));
-    let linearity = (forces.len() > 2).then(|| {
-        let predicted = axial[0] + slope(&axial).unwrap_or(0.0) * (forces[2] - forces[0]);
-        (axial[2] - axial[0]) / (predicted - axial[0])
-    });
+    // The small-force response: a weighted least-squares line through the points with
+    // F <= linear_up_to (weights 1 / se^2), and its chi^2 per degree of freedom.
+    let fit = |d: &[f64], e: &[f64]| -> Option<(f64, f64, f64)> {
+        let pts: Vec<(f64, f64, f64)> = (0..forces.len())
+            .filter(|&k| forces[k] <= linear_up_to)
+            .map(|k| (forces[k], d[k], 1.0 / e[k].max(1e-9).powi(2)))
+            .collect();
+        if pts.len() < 3 {
+            return None;
+        }
+        let (sw, sx, sy, sxx, sxy) = pts.iter().fold((0.0, 0.0, 0.0, 0.0, 0.0), |a, &(x, y, w)| {
+            (a.0 + w, a.1 + w * x, a.2 + w * y, a.3 + w * x * x, a.4 + w * x * y)
+        });
+        let slope = (sw * sxy - sx * sy) / (sw * sxx - sx * sx);
+        let intercept = (sy - slope * sx) / sw;
+        let chi2: f64 = pts
+            .iter()
+            .map(|&(x, y, w)| w * (y - intercept - slope * x).powi(2))
+            .sum();
+        Some((slope, intercept, chi2 / (pts.len() - 2) as f64))
+    };
+    let axial_fit = fit(&axial, &axial_err);
+    let transverse_fit = fit(&transverse, &transverse_err);
 
     std::fs::create_dir_all(&out).unwrap_or_else(|e| fail(e));
     let mut csv = String::from("force,axial,axial_err,transverse,transverse_err\n");
@@ -165,9 +195,9 @@ fn main() {
             "axial_err": axial_err,
             "transverse": transverse,
             "transverse_err": transverse_err,
-            "axial_slope": slope(&axial),
-            "transverse_slope": slope(&transverse),
-            "linearity": linearity,
+            "linear_up_to": linear_up_to,
+            "axial_fit": axial_fit.map(|(s, i, c)| serde_json::json!({"slope": s, "intercept": i, "chi2_per_dof": c})),
+            "transverse_fit": transverse_fit.map(|(s, i, c)| serde_json::json!({"slope": s, "intercept": i, "chi2_per_dof": c})),
             "group": group,
             "csv": out.join("stretch.csv"),
             "svg": out.join("stretch.svg"),
@@ -182,10 +212,10 @@ fn main() {
                 forces[k], axial[k], axial_err[k], transverse[k], transverse_err[k]
             );
         }
-        if let (Some(s), Some(l)) = (slope(&axial), linearity) {
+        if let (Some((sa, _, ca)), Some((st, _, ct))) = (axial_fit, transverse_fit) {
             println!(
-                "small-force axial compliance {s:.4} r_c per kT/r_c; at the third force the \
-                 extension is {l:.2} of the linear prediction"
+                "up to F = {linear_up_to}: axial {sa:.4} r_c per kT/r_c (chi2/dof {ca:.2}), \
+                 transverse {st:.4} (chi2/dof {ct:.2})"
             );
         }
         println!("wrote {}", out.display());
