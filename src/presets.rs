@@ -17,8 +17,8 @@
 //!
 //! **Bead mass.** A cytosol particle bouncing off the membrane hands its momentum change to two
 //! beads; with beads lighter than the cytosol particles those kicks throw beads far beyond
-//! thermal speeds (the paper's channel with `R = 5` and unit-mass beads went unstable within 900
-//! steps). Beads therefore weigh as much as a cytosol particle, `R`, unless told otherwise.
+//! thermal speeds. Beads therefore weigh as much as a cytosol particle, `R`, unless told
+//! otherwise.
 //!
 //! **Membrane–fluid interaction.** Membrane beads (spacing `l0` = 0.24 r_c) meet plasma and
 //! cytosol with a weak repulsion `a =` [`MEMBRANE_FLUID_A`] and `gamma =`
@@ -223,8 +223,8 @@ pub struct ShearCell {
     #[serde(default = "default_membrane_fluid_gamma")]
     pub membrane_fluid_gamma: Real,
     /// DPD friction between membrane beads and the cytosol alone, if it should differ from
-    /// `membrane_fluid_gamma` (the cytosol's own friction is `R gamma`; `30 R` was tried and did
-    /// not move the tumbling threshold).
+    /// `membrane_fluid_gamma` (the cytosol's own friction is `R gamma`; measured: `30 R` leaves
+    /// the tumbling threshold where the default puts it, docs/validation.md).
     #[serde(default)]
     pub membrane_cytosol_gamma: Option<Real>,
     /// Time step.

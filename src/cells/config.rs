@@ -50,11 +50,10 @@ impl Default for MembraneParams {
 }
 
 /// Largest phase `omega_max h` of the stiffest membrane mode per sub-step `h` that
-/// [`Substeps::Auto`] allows. Velocity-Verlet alone is stable below 2. The value was set when
-/// the paper's channel went unstable within 200 steps at 0.5 (6 sub-steps of dt = 0.01); that
-/// was the barrier's energy injection, since fixed, and 6 and 4 sub-steps now run the 40 um
-/// (`cargo run --release --example parachute -- --substeps N`, docs/accuracy.md). 0.15 is kept
-/// as a margin: the membrane stage is about 4 % of the paper's step.
+/// [`Substeps::Auto`] allows. Velocity-Verlet alone is stable below 2. 0.15 is a safety margin,
+/// not an accuracy limit: 6 and 4 sub-steps also run the paper's 40 um channel (measured:
+/// `cargo run --release --example parachute -- --substeps N`, docs/accuracy.md), and the margin
+/// is cheap, the membrane stage being about 4 % of the paper's step.
 pub const AUTO_SUBSTEP_PHASE: Real = 0.15;
 
 /// How many membrane sub-steps to take per fluid step. In a scene file `substeps = n` or

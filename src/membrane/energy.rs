@@ -101,8 +101,8 @@ pub struct EnergyBreakdown {
 /// ring; the per-term evaluations only run the cheap O(N) checks.
 ///
 /// Serialises as its list of terms; a model holding a [`UserTerm`] does not serialise (the
-/// serialiser reports an error). The form of earlier versions, one optional field per paper
-/// term, is still read.
+/// serialiser reports an error). It also deserialises from one optional field per paper term
+/// (`spring`, `area`, `bending`), the form older checkpoints hold.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "ModelWire")]
 pub struct MembraneModel {
@@ -111,8 +111,8 @@ pub struct MembraneModel {
     pub check_simple: bool,
 }
 
-/// What a serialised [`MembraneModel`] may look like: the current list, or the three optional
-/// fields checkpoints held before the model became a list.
+/// What a serialised [`MembraneModel`] may look like: the list of terms, or the three optional
+/// paper-term fields of older checkpoints.
 #[derive(Deserialize)]
 #[serde(untagged)]
 enum ModelWire {
@@ -305,9 +305,9 @@ impl MembraneModel {
     /// paper's terms `(4 k_s kT / l0^2 + 16 k_b kT / l^2 + 4 k_a kT l^2 / A0^2 + 1) / m`. A stable
     /// explicit step is below `2 / omega_max`.
     ///
-    /// The paper's terms are added in the order spring, bending, area, then the user terms in
-    /// list order: the order this estimate has always used, so that the sub-step counts of
-    /// existing scenes stay bit for bit what they were.
+    /// The paper's terms are added in the fixed order spring, bending, area, whatever their
+    /// order in the list, then the user terms in list order: the fixed order fixes the
+    /// estimate's last bits, hence the sub-step counts, of every model with the paper's terms.
     pub fn omega_max(&self, mass: Real) -> Real {
         let l = self.bead_spacing();
         let mut k = 0.0;
