@@ -178,8 +178,9 @@ fn weak_friction_fluid_at_dt_005_runs() {
     assert!((kt - 1.0).abs() < 0.15, "kT {kt}");
 }
 
-/// Case 7. A huge repulsion a = 2000 at dt = 0.05 (advisory limit only): the run stops with
-/// `Error::Unstable` and the last good state is finite.
+/// Case 7. A huge repulsion a = 2000 at dt = 0.05 (advisory limit only, phase 9.7): the first
+/// step already moves a particle by ~4 r_c, so the run stops at step 1 with `Error::Unstable`
+/// naming "displacement", and the last good state (step 0) is finite.
 #[test]
 fn huge_repulsion_is_reported_unstable() {
     let fluid = Fluid {
@@ -201,6 +202,7 @@ fn huge_repulsion_is_reported_unstable() {
             ..
         }) => {
             eprintln!("unstable at {step}: {quantity}; {hint}");
+            assert_eq!((step, quantity), (1, "displacement"));
             assert!(hint.contains("stiffest effect"));
             let g = sim.last_good_state().expect("kept");
             assert_eq!(g.step, step - 1);
@@ -440,53 +442,51 @@ fn stiff_membrane_without_substeps_is_refused() {
     assert_refused_dt(b.build(), "membrane");
 }
 
-/// Case 23. The paper's moduli with one sub-step (omega_max dt = 1.3, accepted by the bound
-/// 2 but not by the coupled scene): stops with `Error::Unstable`, or runs with bounded area.
+/// Case 23. The paper's moduli with one sub-step (omega_max dt = 1.29, inside the membrane's
+/// bound 2, so accepted): the coupled scene runs 400 steps with the worst instantaneous area and
+/// perimeter errors within 5 % (measured 2.0 % and 1.2 %; 3,000 steps stay within about 3.3 %
+/// and 1.3 %). The membrane's explicit bound is the one that decides stability here: the advisory
+/// friction at the membrane (phase 2.05) is an upper estimate and does not drive the run
+/// unstable, so an `Error::Unstable` in this scene is a regression.
 #[test]
-fn paper_membrane_with_one_substep_is_caught_or_bounded() {
+fn paper_membrane_with_one_substep_stays_bounded() {
     let scene = ChannelCell {
         substeps: Substeps::Fixed(1),
         ..short_channel()
     };
-    match run_cell(&scene, 400) {
-        Err(Error::Unstable { step, quantity, .. }) => {
-            eprintln!("unstable at step {step}: {quantity}")
-        }
-        Ok((a, p, _)) => {
-            eprintln!("ran: area {a}, perimeter {p}");
-            assert!(a < 0.05 && p < 0.05);
-        }
-        Err(e) => panic!("unexpected error {e}"),
-    }
+    let (a, p, sim) =
+        run_cell(&scene, 400).unwrap_or_else(|e| panic!("expected 400 bounded steps, got {e}"));
+    eprintln!("ran: area {a}, perimeter {p}");
+    assert_eq!(sim.cells()[0].substeps(), 1);
+    assert!(a < 0.05 && p < 0.05, "area {a}, perimeter {p}");
 }
 
-/// Case 24. Strong driving: mean velocity 10 mm/s (10x the paper's): stops with
-/// `Error::Unstable`, or runs with no leak, no lost particle, all values finite — and a large
-/// but bounded deformation. At 10x the body force is F = 2.1 per particle; the pressure drop
-/// across a cell ~5 r_c long, rho F L ~ 63 kT / r_c^2, is comparable with the area term's
-/// restoring pressure per unit relative area, k_a / A0 = 314 kT / r_c^2, so area changes of
-/// 20–30 % are the physics of this model at this drive, not a numerical failure (the paper's
-/// drive changes the area by 1–4 %). Bounds: area and perimeter within 50 % (the guard already
-/// stops any bond beyond 2 l0).
+/// Case 24. Strong driving: mean velocity 10 mm/s (10x the paper's) runs 300 steps with no
+/// leak, no lost particle, all values finite, and a large but bounded deformation. At 10x the
+/// body force is F = 2.1 per particle; the pressure drop across a cell ~5 r_c long,
+/// rho F L ~ 63 kT / r_c^2, is comparable with the area term's restoring pressure per unit
+/// relative area, k_a / A0 = 314 kT / r_c^2, so area changes of 20–30 % are the physics of this
+/// model at this drive, not a numerical failure (the paper's drive changes the area by 1–4 %).
+/// Measured: as the flow starts the area shrinks by up to 34 % and the perimeter grows by up to
+/// 20 % (both within the first ~110 steps), then both relax, to about -7 % and +2 % (3,000 steps
+/// stay there). Bounds: area
+/// and perimeter within 50 % (the guard already stops any bond beyond 2 l0, so an
+/// `Error::Unstable` here is a regression), and the area change above 20 %, so that the case
+/// does drive the cell hard.
 #[test]
-fn strong_driving() {
+fn strong_driving_deforms_the_cell_within_bounds() {
     let scene = ChannelCell {
         mean_velocity: 10.0,
         ..short_channel()
     };
-    match run_cell(&scene, 300) {
-        Err(Error::Unstable {
-            step,
-            quantity,
-            hint,
-            ..
-        }) => eprintln!("unstable at step {step}: {quantity} ({hint})"),
-        Ok((a, p, _)) => {
-            eprintln!("ran: area {a}, perimeter {p}");
-            assert!(a < 0.5 && p < 0.5);
-        }
-        Err(e) => panic!("unexpected error {e}"),
-    }
+    let (a, p, _) =
+        run_cell(&scene, 300).unwrap_or_else(|e| panic!("expected 300 bounded steps, got {e}"));
+    eprintln!("ran: area {a}, perimeter {p}");
+    assert!(a < 0.5 && p < 0.5, "area {a}, perimeter {p}");
+    assert!(
+        a > 0.2,
+        "area {a}: the 10x drive should deform the cell strongly"
+    );
 }
 
 /// Case 25. A cell lying along the flow with its lowest bead 0.3 r_c from the lower wall:
@@ -557,7 +557,7 @@ fn overstretched_bonds_are_caught() {
 /// Case 27. A membrane that must fold: stiff springs (k_s = 1e4) hold the bonds while a
 /// spontaneous angle theta0 = +-1.5 rad per bead (80 beads would turn by 120 rad) and k_b = 200,
 /// with no area term, curl the ring. The guard stops it with "membrane self-intersection"
-/// (measured: step 45 for +1.5, step 23 for -1.5), never a NaN.
+/// (measured: step 48 for +1.5, step 22 for -1.5), never a NaN.
 #[test]
 fn folding_membrane_is_caught() {
     for th in [1.5, -1.5] {
