@@ -224,7 +224,9 @@ fn error_messages_name_value_and_reason() {
 
 /// A dt beyond the friction limit is refused at build time, naming the limit; a run pushed
 /// beyond a stable dt by an effect the builder does not enforce (a huge repulsion `a`) stops
-/// with `Error::Unstable` naming step, particle and quantity, instead of producing NaN.
+/// with `Error::Unstable` naming step, particle and quantity, instead of producing NaN. At
+/// a = 2000 and dt = 0.05 the first step moves a particle by ~4 r_c (limit 0.25 r_c), so the
+/// guard stops step 1 with "displacement".
 #[test]
 fn unstable_run_reports_step_particle_quantity() {
     let (b, s) = base();
@@ -250,9 +252,8 @@ fn unstable_run_reports_step_particle_quantity() {
             value,
             ..
         } => {
-            assert!((1..1000).contains(&step));
-            assert!(["displacement", "velocity", "position", "force"].contains(&quantity));
-            assert!(value.is_finite() || quantity != "displacement");
+            assert_eq!((step, quantity), (1, "displacement"));
+            assert!(value.is_finite() && value > 0.25, "displacement {value}");
             // The last good state is the step before (guard every step), and finite.
             let good = sim.last_good_state().expect("kept");
             assert_eq!(good.step, step - 1);
