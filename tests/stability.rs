@@ -9,6 +9,7 @@
 
 use std::sync::OnceLock;
 
+use approx::{assert_abs_diff_eq, assert_relative_eq};
 use dpd_rbc::cells::{CellConfig, MembraneParams, Substeps};
 use dpd_rbc::membrane::DeflationProtocol;
 use dpd_rbc::prelude::*;
@@ -121,14 +122,19 @@ fn paper_fluid_at_dt_001_is_stable() {
     let f = rep.stiffest().unwrap();
     eprintln!("{rep:#?}");
     assert!(f.effect.contains("friction"));
-    // w = 45 * 6 * pi / 12 * 2 = 141.37; w dt = 1.4137.
-    assert!((f.rate - 141.37).abs() < 0.01, "{f:?}");
-    assert!((f.dt_limit - 0.014147).abs() < 1e-5, "{f:?}");
+    // w = 45 * 6 * pi / 12 * 2 = 141.37; w dt = 1.4137; dt limit 2 / w = 0.014147. The
+    // tolerances are the rounding of the written values (2 decimals, 6 decimals).
+    assert_abs_diff_eq!(f.rate, 141.37, epsilon = 0.01);
+    assert_abs_diff_eq!(f.dt_limit, 0.014147, epsilon = 1e-5);
     let kt = run_kt(&mut sim, 600).unwrap();
     eprintln!("kT {kt}");
-    assert!((kt - 1.0).abs() < 0.02, "kT {kt}");
+    // +-2 %: the case's bound on the time-step error of kT at dt = 0.01 (measured 1.0065,
+    // docs/validation.md).
+    assert_abs_diff_eq!(kt, 1.0, epsilon = 0.02);
+    // Momentum is conserved exactly but for round-off (pair forces are +F and exactly -F);
+    // 1e-8 per particle allows the round-off of 600 steps of force sums.
     let p = sim.total_momentum().length() / sim.mobile_count() as f64;
-    assert!(p < 1e-8, "momentum {p}");
+    assert_abs_diff_eq!(p, 0.0, epsilon = 1e-8);
 }
 
 /// Case 2. At the edge, dt = 0.014 (w dt = 1.98): accepted, kT within 5 %.
@@ -142,7 +148,9 @@ fn friction_edge_dt_0014_runs() {
     .unwrap();
     let kt = run_kt(&mut sim, 600).unwrap();
     eprintln!("kT {kt}");
-    assert!((kt - 1.0).abs() < 0.05, "kT {kt}");
+    // +-5 %: the case's bound on the time-step error of kT at the friction edge (measured
+    // 1.021; dt 0.02 heats by 50 %, docs/validation.md).
+    assert_abs_diff_eq!(kt, 1.0, epsilon = 0.05);
 }
 
 /// Cases 3–5. dt = 0.02, 0.03, 0.05 at rho 6, gamma 45 (w dt = 2.8–7.1): refused, naming the
@@ -175,7 +183,8 @@ fn weak_friction_fluid_at_dt_005_runs() {
     .unwrap();
     let kt = run_kt(&mut sim, 400).unwrap();
     eprintln!("kT {kt}");
-    assert!((kt - 1.0).abs() < 0.15, "kT {kt}");
+    // +-15 %: the case's stability bound at this dt (measured 1.030).
+    assert_abs_diff_eq!(kt, 1.0, epsilon = 0.15);
 }
 
 /// Case 7. A huge repulsion a = 2000 at dt = 0.05 (advisory limit only, phase 9.7): the first
@@ -228,7 +237,8 @@ fn no_friction_conserves_momentum() {
     let p = sim.total_momentum().length() / sim.mobile_count() as f64;
     eprintln!("kT {kt}, momentum/particle {p:e}");
     assert!((0.5..3.0).contains(&kt), "kT {kt}");
-    assert!(p < 1e-9, "momentum {p}");
+    // Exact conservation but for round-off (measured 1.9e-16 per particle).
+    assert_abs_diff_eq!(p, 0.0, epsilon = 1e-9);
 }
 
 /// Case 9. Very large gamma = 1000 (rho 3): refused at dt = 0.01 (w dt = 15.7); accepted at
@@ -244,7 +254,8 @@ fn very_large_gamma_refused_then_run_at_small_dt() {
     let mut sim = Fluid { dt: 0.001, ..f }.build().unwrap();
     let kt = run_kt(&mut sim, 400).unwrap();
     eprintln!("kT {kt}");
-    assert!((kt - 1.0).abs() < 0.03, "kT {kt}");
+    // +-3 %: the case's bound on the mean kT's scatter and time-step error (measured 0.993).
+    assert_abs_diff_eq!(kt, 1.0, epsilon = 0.03);
 }
 
 /// Case 10. a = 0 (ideal gas): kT within 3 %, pressure within 5 % of rho kT.
@@ -258,7 +269,8 @@ fn ideal_gas_is_stable() {
     .unwrap();
     let kt = run_kt(&mut sim, 600).unwrap();
     eprintln!("kT {kt}, P {}", sim.pressure());
-    assert!((kt - 1.0).abs() < 0.03, "kT {kt}");
+    // +-3 %: the case's bound on the mean kT's scatter and time-step error (measured 1.023).
+    assert_abs_diff_eq!(kt, 1.0, epsilon = 0.03);
 }
 
 /// Case 11. kT = 0: no random force; the lattice start cools to kT < 0.05 and stays finite.
@@ -312,7 +324,8 @@ fn very_high_density() {
     .unwrap();
     let kt = run_kt(&mut sim, 400).unwrap();
     eprintln!("kT {kt}");
-    assert!((kt - 1.0).abs() < 0.05, "kT {kt}");
+    // +-5 %: the case's bound on the time-step error of kT (measured 1.0005).
+    assert_abs_diff_eq!(kt, 1.0, epsilon = 0.05);
 }
 
 /// Case 15. Coincident particles (r = 0, no direction: the pair is skipped until they separate)
@@ -334,8 +347,9 @@ fn coincident_and_cutoff_pairs() {
     assert_finite(&sim);
     sim.run(200).unwrap();
     assert_finite(&sim);
+    // Exact conservation but for round-off: the change of the total momentum is zero.
     let p = sim.total_momentum() - Vector::new(0.1, -0.2) * 60.0;
-    assert!(p.length() < 1e-9, "momentum change {p}");
+    assert_abs_diff_eq!(p.length(), 0.0, epsilon = 1e-9);
 }
 
 /// Case 16. Groot–Warren lambda = 0.65 at dt = 0.01: stable (it runs cold: kT within 10 %, see
@@ -350,7 +364,9 @@ fn lambda_065_runs() {
     .unwrap();
     let kt = run_kt(&mut sim, 600).unwrap();
     eprintln!("kT {kt}");
-    assert!((kt - 1.0).abs() < 0.10, "kT {kt}");
+    // +-10 %: the case's bound, wide enough for the known cold bias of lambda = 0.65 at this
+    // dt (measured 0.930).
+    assert_abs_diff_eq!(kt, 1.0, epsilon = 0.10);
 }
 
 /// Case 17. `set_dt` into the unstable range is refused and leaves dt unchanged.
@@ -364,7 +380,8 @@ fn set_dt_beyond_limit_is_refused() {
     );
     assert_eq!(sim.integrator().dt, 0.01);
     sim.set_dt(0.005).unwrap();
-    assert!((sim.stability_report().dt - 0.005).abs() < 1e-15);
+    // The report is rebuilt for the new dt; 1e-15 allows for round-off in storing it.
+    assert_abs_diff_eq!(sim.stability_report().dt, 0.005, epsilon = 1e-15);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -727,15 +744,11 @@ fn soak(steps: u64) {
     );
     assert!(wa < 0.03, "area {wa}");
     assert!(wp < 0.02, "perimeter {wp}");
-    assert!((kt_mean - 1.0).abs() < 0.02, "transverse kT {kt_mean}");
-    assert!(
-        (kt_last / kt_first - 1.0).abs() < 0.01,
-        "transverse kT drifts {kt_first} -> {kt_last}"
-    );
-    assert!(
-        (u_last / u_first - 1.0).abs() < 0.03,
-        "plasma u drifts {u_first} -> {u_last}"
-    );
+    // The tolerances are the drift bounds of the doc comment: kT within 2 % of 1, its halves
+    // within 1 % (one window's mean scatters by ~1 %), the plasma velocity's halves within 3 %.
+    assert_abs_diff_eq!(kt_mean, 1.0, epsilon = 0.02);
+    assert_relative_eq!(kt_last, kt_first, max_relative = 0.01);
+    assert_relative_eq!(u_last, u_first, max_relative = 0.03);
     assert!(clearance > 0.5, "bead {clearance} from a wall");
     assert_eq!(sim.barrier_stats().leaks, 0);
     assert_eq!(sim.lost_particles(), 0);
