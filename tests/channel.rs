@@ -4,6 +4,7 @@
 //!
 //! Parameters are the paper's fluid (density 6, a = 25, gamma = 45, kT = 1) in small boxes.
 
+use approx::{assert_abs_diff_eq, assert_relative_eq};
 use dpd_rbc::observe::{ChannelProfile, ParabolaFit, ShearStressProfile, WallShearStress};
 use dpd_rbc::prelude::*;
 
@@ -181,19 +182,16 @@ fn walled_viscosity_matches_reverse_poiseuille() {
         s_lo.at(0.0),
         s_hi.at(ly)
     );
-    assert!((s_lo.slope / (-DENSITY * F) - 1.0).abs() < 0.05, "{s_lo:?}");
-    assert!((s_hi.slope / (DENSITY * F) - 1.0).abs() < 0.05, "{s_hi:?}");
+    // 5 %: the sampling noise of the binned stress over 8,000 steps (measured deviations 0.3 %
+    // and 2.8 % for the slopes, 0.3 % and 3.0 % at the edge).
+    assert_relative_eq!(s_lo.slope, -DENSITY * F, max_relative = 0.05);
+    assert_relative_eq!(s_hi.slope, DENSITY * F, max_relative = 0.05);
     for tau in [s_lo.at(0.0), s_hi.at(ly)] {
-        assert!(
-            (tau / edge - 1.0).abs() < 0.05,
-            "tau {tau} at the periodic edge vs {edge}"
-        );
+        assert_relative_eq!(tau, edge, max_relative = 0.05);
     }
-    let rel = (eta_walls - eta_rp).abs() / eta_rp;
-    assert!(
-        rel < 0.05,
-        "walls {eta_walls} vs reverse Poiseuille {eta_rp}: {rel}"
-    );
+    // 5 %: the agreement asserted in the doc comment, above the two measurements' scatter
+    // (about 3 % for one run, docs/validation.md; measured 1.4 % apart).
+    assert_relative_eq!(eta_walls, eta_rp, max_relative = 0.05);
 }
 
 /// Reference: bounce-back puts every crossing particle back; under a strong drive
@@ -264,15 +262,13 @@ fn couette_profile_is_linear() {
         line.at(0.5 * (lo + hi))
     );
     assert!(line.r2 > 0.99, "R^2 = {}", line.r2);
-    assert!(line.at(0.5 * (lo + hi)).abs() < 0.05 * u, "{line:?}");
-    assert!(
-        (line.slope / (2.0 * u / H) - 1.0).abs() < 0.03,
-        "slope {} against {}",
-        line.slope,
-        2.0 * u / H
-    );
+    // The tolerances are the doc comment's: the noise of the binned means (measured slope 0.2 %
+    // off; slip lengths -0.035 and 0.052 r_c, against 0.7-0.8 r_c for a wall that does not move
+    // its particles).
+    assert_abs_diff_eq!(line.at(0.5 * (lo + hi)), 0.0, epsilon = 0.05 * u);
+    assert_relative_eq!(line.slope, 2.0 * u / H, max_relative = 0.03);
     for b in [slip_lo, slip_hi] {
-        assert!(b.abs() < 0.2, "slip length {b}: {line:?}");
+        assert_abs_diff_eq!(b, 0.0, epsilon = 0.2);
     }
     assert_eq!(sim.lost_particles(), 0);
     let tau = stress.mean(lo + 1.0, hi - 1.0);
@@ -288,17 +284,12 @@ fn couette_profile_is_linear() {
         tau / line.slope
     );
     // tau is uniform in Couette flow: the two walls' drags and the profile's channel mean are
-    // one number up to noise (the bins scatter by ~12 %, the walls by ~4 %).
+    // one number up to noise (the bins scatter by ~12 %, the walls by ~4 %): 10 % of the wall
+    // stress between the two walls and between the walls and the profile.
     let tau_walls = 0.5 * (lower.x - upper.x);
     let tau_profile = flat.at(0.5 * (lo + hi));
-    assert!(
-        (lower.x + upper.x).abs() < 0.1 * tau_walls,
-        "{lower} {upper}"
-    );
-    assert!(
-        (tau_profile / tau_walls - 1.0).abs() < 0.1,
-        "{tau_profile} vs {tau_walls}"
-    );
+    assert_abs_diff_eq!(lower.x, -upper.x, epsilon = 0.1 * tau_walls);
+    assert_relative_eq!(tau_profile, tau_walls, max_relative = 0.1);
     // Viscosity from the stress against the walled Poiseuille viscosity of the same fluid.
     let eta_poiseuille = walled_poiseuille().0.viscosity(DENSITY, F);
     for (what, eta) in [
@@ -306,10 +297,9 @@ fn couette_profile_is_linear() {
         ("profile", tau_profile / line.slope),
     ] {
         println!("Couette viscosity from the {what}: {eta:.4} (Poiseuille {eta_poiseuille:.4})");
-        assert!(
-            (eta / eta_poiseuille - 1.0).abs() < 0.08,
-            "{what}: {eta} vs {eta_poiseuille}"
-        );
+        // 8 %: the stresses' noise above (walls ~4 %, bins ~12 %) on top of one Poiseuille
+        // run's ~3 % scatter (measured 9.49 / 10.00 against 9.875, docs/validation.md).
+        assert_relative_eq!(eta, eta_poiseuille, max_relative = 0.08);
     }
 }
 
@@ -342,11 +332,14 @@ fn poiseuille_stress_balances_the_body_force() {
     );
     // Both walls are dragged along the flow (+x): tau_xy = lower.x at the lower wall and
     // -upper.x at the upper one.
+    // The tolerances are the noise of 8,000 sampled steps: the wall drags within 3 % (measured
+    // 0.6 % and 0.7 % off), the binned stress's slope within 5 % (1.5 %) and its zero
+    // mid-channel within 5 % of the wall stress (measured 0.066 of 9.6, docs/validation.md).
     for w in [lower.x, upper.x] {
-        assert!((w / tau_w - 1.0).abs() < 0.03, "wall {w} vs {tau_w}");
+        assert_relative_eq!(w, tau_w, max_relative = 0.03);
     }
-    assert!((line.slope / (-rho * F) - 1.0).abs() < 0.05, "{line:?}");
-    assert!(line.at(mid).abs() < 0.05 * tau_w, "{line:?}");
+    assert_relative_eq!(line.slope, -rho * F, max_relative = 0.05);
+    assert_abs_diff_eq!(line.at(mid), 0.0, epsilon = 0.05 * tau_w);
 }
 
 fn invalid_name(r: Result<Simulation>) -> &'static str {
@@ -520,9 +513,11 @@ fn adaptive_wall_force_flattens_the_near_wall_density() {
         s.sim.wall_force_potential().unwrap()
     );
     assert!(dev < 0.05, "density deviation {dev}");
-    assert!((eta / eta_plain - 1.0).abs() < 0.05, "{eta} vs {eta_plain}");
+    // The doc comment's bounds: the viscosity unchanged within 5 % (one run's scatter is ~3 %,
+    // docs/validation.md; measured 0.2 %) and no-slip within 0.2 r_c (measured 0.10 / 0.11).
+    assert_relative_eq!(eta, eta_plain, max_relative = 0.05);
     for slip in [fit.slip_length(g.lower), fit.slip_length(g.upper)] {
-        assert!(slip.abs() < 0.2, "slip {slip}");
+        assert_abs_diff_eq!(slip, 0.0, epsilon = 0.2);
     }
     assert_eq!(s.sim.lost_particles(), 0);
 }
