@@ -1,5 +1,6 @@
 //! Shape measures and the shape class of a cell (`dpd_rbc::cells::observe`).
 
+use approx::assert_abs_diff_eq;
 use dpd_rbc::cells::observe::{ShapeClass, snapshot};
 use dpd_rbc::membrane::{DeflationProtocol, ring};
 use dpd_rbc::prelude::*;
@@ -42,15 +43,25 @@ fn upright_biconcave_cell() {
     )
     .unwrap();
     assert_eq!(snap.shape, ShapeClass::Biconcave, "{snap:?}");
-    assert!(snap.area_error.abs() < 1e-12 && snap.perimeter_error.abs() < 1e-12);
+    // The references are the ring's own area and perimeter: zero up to round-off.
+    assert_abs_diff_eq!(snap.area_error, 0.0, epsilon = 1e-12);
+    assert_abs_diff_eq!(snap.perimeter_error, 0.0, epsilon = 1e-12);
     assert!(
         snap.front_concavity > 0.1 && snap.rear_concavity > 0.1,
         "{snap:?}"
     );
-    assert!(snap.self_symmetry_error < 0.02, "{snap:?}");
+    // The mirror image is measured against the polygon's segments, and the minimised shape's
+    // beads are not placed in exact mirror pairs: 0.02 r_c bounds that discretisation error
+    // (the slipper threshold is 0.1 of the height, about 0.8 r_c).
+    assert_abs_diff_eq!(snap.self_symmetry_error, 0.0, epsilon = 0.02);
     assert_eq!(snap.velocity, Vector::X);
-    // Long axis across the flow.
-    assert!((snap.inclination_rad.abs() - std::f64::consts::FRAC_PI_2).abs() < 0.05);
+    // Long axis across the flow: pi/2 by construction up to round-off; 0.05 rad only has to
+    // tell across from along.
+    assert_abs_diff_eq!(
+        snap.inclination_rad.abs(),
+        std::f64::consts::FRAC_PI_2,
+        epsilon = 0.05
+    );
 }
 
 /// A synthetic parachute: a circle of radius 3 whose rear half (x < 0) is pushed forward by
@@ -76,11 +87,12 @@ fn parachute_and_slipper() {
     let l = ring::perimeter(&parachute).unwrap();
     let snap = snapshot(&parachute, &[Vector::ZERO], (a, l), 0.0).unwrap();
     assert_eq!(snap.shape, ShapeClass::Parachute, "{snap:?}");
-    assert!(
-        snap.rear_concavity > 0.5 && snap.front_concavity < 1e-9,
-        "{snap:?}"
-    );
-    assert!(snap.symmetry_error < 1e-3, "{snap:?}");
+    assert!(snap.rear_concavity > 0.5, "{snap:?}");
+    // The front is convex: no concavity, up to round-off.
+    assert_abs_diff_eq!(snap.front_concavity, 0.0, epsilon = 1e-9);
+    // Mirror-symmetric about y = 0 by construction (bead k mirrors bead n - k): zero up to
+    // round-off; 1e-3 r_c is far below the shifted ring's 0.3 below.
+    assert_abs_diff_eq!(snap.symmetry_error, 0.0, epsilon = 1e-3);
     // Shifted up by 1 it is still a parachute about its own axis, but 1 off the channel axis.
     let shifted: Vec<Vector> = parachute
         .iter()
