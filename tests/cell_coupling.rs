@@ -1,6 +1,7 @@
 //! A cell coupled to the fluid: the cytosol stays inside, plasma outside, momentum is conserved,
 //! and the membrane keeps its area and perimeter on the paper's moduli at dt = 0.01.
 
+use approx::assert_abs_diff_eq;
 use dpd_rbc::cells::CellConfig;
 use dpd_rbc::membrane::DeflationProtocol;
 use dpd_rbc::prelude::*;
@@ -77,12 +78,13 @@ fn cytosol_stays_inside_and_momentum_is_conserved() {
     eprintln!("{stats:?}; mean area error {ea}, perimeter error {el}");
     assert_eq!(stats.leaks, 0, "{stats:?}");
     assert!(stats.bounces > 500, "{stats:?}");
+    // Momentum is conserved up to the round-off of 2,000 steps of force sums and bounces.
     let drift = (sim.total_momentum() - p0).length();
-    assert!(drift < 1e-8, "momentum drift {drift}");
-    assert!(
-        ea.abs() < 0.01 && el.abs() < 0.01,
-        "mean area error {ea}, perimeter error {el}"
-    );
+    assert_abs_diff_eq!(drift, 0.0, epsilon = 1e-8);
+    // 1 %: the doc comment's bound on the 1,000-step means (the instantaneous thermal spread is
+    // 1.3 %; measured 0.15 % and 0.05 %, docs/validation.md).
+    assert_abs_diff_eq!(ea, 0.0, epsilon = 0.01);
+    assert_abs_diff_eq!(el, 0.0, epsilon = 0.01);
 }
 
 /// Strongly sheared: reverse-Poiseuille forcing F = 0.5 (the cell sits where the shear is

@@ -1,5 +1,6 @@
 //! A cell in shear flow between moving walls.
 
+use approx::assert_relative_eq;
 use dpd_rbc::cells::rotation::{Regime, RotationTracker};
 use dpd_rbc::observe::ChannelProfile;
 use dpd_rbc::presets::ShearCell;
@@ -55,11 +56,9 @@ fn nearly_circular_cell_tank_treads_at_a_quarter_of_the_shear_over_pi() {
     let expected = measured / (4.0 * std::f64::consts::PI);
     eprintln!("{s:?}, measured shear {measured}, expected f_tt {expected}");
     assert_eq!(leaks, 0);
-    assert!(
-        (s.tank_treading_frequency - expected).abs() < 0.25 * expected,
-        "f_tt = {}, gamma_dot / 4 pi = {expected}",
-        s.tank_treading_frequency
-    );
+    // 25 %: the circle's value is a limit; the cell's own deformation alone lowers it to 0.88
+    // (2-D Keller-Skalak, D = 0.25), and one 20-strain run scatters (measured 2 % above).
+    assert_relative_eq!(s.tank_treading_frequency, expected, max_relative = 0.25);
     assert_eq!(s.regime, Regime::TankTreading, "{s:?}");
     assert!(s.tumbling_frequency == 0.0, "{s:?}");
 }
