@@ -1,6 +1,7 @@
 //! Membrane shapes: Laplace law on a regular polygon, degenerate input, the paper's deflation
 //! (Figure 2), and an independent continuum reference for 2-D minimum-bending shapes.
 
+use approx::{assert_abs_diff_eq, assert_relative_eq};
 use dpd_rbc::math::{Real, Vector};
 use dpd_rbc::membrane::{
     AreaTerm, BendingTerm, DeflationProtocol, EnergyTerm, FireOptions, MembraneError,
@@ -56,13 +57,11 @@ fn regular_polygon_obeys_the_laplace_law() {
         model.add_forces(&exact, &mut f).unwrap();
         let fmax = f.iter().map(|v| v.length()).fold(0.0, Real::max);
         // Scale: the bond tension, the force each spring exerts (the net spring force on a bead
-        // is only 2 T sin(pi/N), so cancellation makes T the rounding scale).
+        // is only 2 T sin(pi/N), so cancellation makes T the rounding scale). The residual is
+        // zero in exact arithmetic; 1e-11 T is its round-off.
         let tension = s.tension(2.0 * r_star * (PI / n as Real).sin());
         assert!(tension > 1.0, "the springs must be loaded (T = {tension})");
-        assert!(
-            fmax < 1e-11 * tension,
-            "n = {n}: residual force {fmax} vs T = {tension}"
-        );
+        assert_abs_diff_eq!(fmax, 0.0, epsilon = 1e-11 * tension);
 
         // (2) The minimiser finds R* from a 5 % too small, slightly rotated polygon.
         let mut pos = ring::regular_polygon(n, 0.95 * r_star, Vector::new(1.0, -2.0), 0.3).unwrap();
@@ -71,19 +70,16 @@ fn regular_polygon_obeys_the_laplace_law() {
         let d = describe(&pos).unwrap();
         let r_found: Real =
             pos.iter().map(|p| (*p - d.centroid).length()).sum::<Real>() / n as Real;
-        assert!(
-            (r_found - r_star).abs() < 1e-7 * r_star,
-            "n = {n}: R = {r_found}, R* = {r_star}"
-        );
+        // 1e-7: what the minimiser's stopping force (1e-9 kT / r_c) leaves of the radius.
+        assert_relative_eq!(r_found, r_star, max_relative = 1e-7);
         // (3) T = p R cos(pi/N) on the minimised ring, from its measured bond and area.
         let l = d.perimeter / n as Real;
         let t = s.tension(l);
         let p = a.pressure(d.area);
         let lhs = p * r_found * (PI / n as Real).cos();
-        assert!(
-            (t - lhs).abs() < 1e-6 * t.abs(),
-            "n = {n}: T = {t}, p R cos = {lhs}"
-        );
+        // 1e-6: measured on the minimised ring, the balance carries the minimiser's residual;
+        // the tension, a difference from the rest length, magnifies the bond's error.
+        assert_relative_eq!(t, lhs, max_relative = 1e-6);
     }
 }
 
@@ -269,10 +265,16 @@ fn deflation_gives_the_biconcave_cell_at_65_percent() {
     let l_circle = PI * 6.1;
     for s in &shapes {
         let d = &s.shape;
-        assert!(s.max_force < 1e-6);
-        assert!((d.perimeter - l_circle).abs() < 0.005 * l_circle, "{d:?}");
-        assert!((d.area - s.a0).abs() < 0.01 * s.a0, "{d:?}");
-        assert!((d.reduced_area - s.area_fraction).abs() < 0.01, "{d:?}");
+        // Each stage is a minimum: the largest force is zero within the protocol's stopping
+        // tolerance, 1e-6 kT / r_c.
+        assert_abs_diff_eq!(s.max_force, 0.0, epsilon = 1e-6);
+        // The stiff springs and area term hold the perimeter within 0.5 % of the circle's and
+        // the area within 1 % of A0, and so the reduced area within 0.01 of the target
+        // (measured: perimeter 19.147-19.149 against 19.164; reduced areas 0.856, 0.755, 0.654,
+        // docs/validation.md).
+        assert_relative_eq!(d.perimeter, l_circle, max_relative = 0.005);
+        assert_relative_eq!(d.area, s.a0, max_relative = 0.01);
+        assert_abs_diff_eq!(d.reduced_area, s.area_fraction, epsilon = 0.01);
         assert!(d.length > d.width);
     }
     let (s85, s65) = (&shapes[0].shape, &shapes[2].shape);
@@ -552,28 +554,23 @@ fn deflated_shapes_match_the_continuum_reference() {
     for (s, b) in shapes.iter().zip(&reference) {
         let d = &s.shape;
         let r = describe(&continuum::points(b, d.perimeter, 2048)).unwrap();
-        assert!((r.reduced_area - d.reduced_area).abs() < 1e-6, "{r:?}");
+        // The continuum shape is solved at this reduced area (Newton to 1e-13); 1e-6 allows
+        // for sampling it at 2048 points.
+        assert_abs_diff_eq!(r.reduced_area, d.reduced_area, epsilon = 1e-6);
         for (what, x, y) in [
             ("length", d.length, r.length),
             ("width", d.width, r.width),
             ("waist", d.waist, r.waist),
         ] {
-            assert!(
-                (x - y).abs() < 0.01 * d.perimeter,
-                "A0 = {}: {what} bead {x} vs continuum {y}",
-                s.area_fraction
-            );
+            eprintln!("A0 = {}: {what} bead {x} vs continuum {y}", s.area_fraction);
+            assert_abs_diff_eq!(x, y, epsilon = 0.01 * d.perimeter);
         }
         assert_eq!(d.biconcave, r.biconcave, "A0 = {}", s.area_fraction);
         // Bending energy: E_b ~ (k_b kT l / 2) int kappa^2 ds for small turning angles.
         let l_mean = d.perimeter / d.n_beads as Real;
         let e_cont = 0.5 * 50.0 * l_mean * continuum::bending_integral(b, d.perimeter);
-        assert!(
-            (s.energy.bending - e_cont).abs() < 0.01 * e_cont,
-            "A0 = {}: E_b {} vs continuum {e_cont}",
-            s.area_fraction,
-            s.energy.bending
-        );
+        // 1 %: the bead model's discretisation error at N = 80 (doc comment).
+        assert_relative_eq!(s.energy.bending, e_cont, max_relative = 0.01);
     }
 }
 
