@@ -5,6 +5,7 @@
 //! positions, so forces sum to zero, exert no torque, and energies are invariant under rigid
 //! motions (Noether; exact in arithmetic, checked to rounding).
 
+use approx::{abs_diff_eq, relative_eq};
 use dpd_rbc::math::{Real, Vector, cross};
 use dpd_rbc::membrane::{
     AreaTerm, BendingTerm, EnergyTerm, GradientCheckOptions, MembraneModel, SpringTerm,
@@ -106,8 +107,15 @@ fn check_term(term: &dyn EnergyTerm, pos: &[Vector]) -> Result<(), TestCaseError
         rep.worst_axis,
         pos.len()
     );
-    prop_assert!(rep.energy_mismatch <= 1e-12 * rep.energy.abs().max(1.0));
-    // Net force and torque about the centroid vanish to rounding.
+    // `add_forces` returns the same energy as `energy` up to the rounding of summing it
+    // (1e-12 relative, absolute below |E| = 1).
+    prop_assert!(abs_diff_eq!(
+        rep.energy_mismatch,
+        0.0,
+        epsilon = 1e-12 * rep.energy.abs().max(1.0)
+    ));
+    // Net force and torque about the centroid vanish to rounding: 1e-11 of the force scale per
+    // bead (times the ring's size for the torque).
     let n = pos.len() as Real;
     let c: Vector = pos.iter().copied().sum::<Vector>() / n;
     let mut f = vec![Vector::ZERO; pos.len()];
@@ -116,12 +124,12 @@ fn check_term(term: &dyn EnergyTerm, pos: &[Vector]) -> Result<(), TestCaseError
     let torque: Real = pos.iter().zip(&f).map(|(r, f)| cross(*r - c, *f)).sum();
     let size = pos.iter().map(|r| (*r - c).length()).fold(0.0, Real::max);
     prop_assert!(
-        net.length() <= 1e-11 * n * rep.force_scale,
+        abs_diff_eq!(net.length(), 0.0, epsilon = 1e-11 * n * rep.force_scale),
         "{}: net force {net}",
         term.name()
     );
     prop_assert!(
-        torque.abs() <= 1e-11 * n * rep.force_scale * size,
+        abs_diff_eq!(torque, 0.0, epsilon = 1e-11 * n * rep.force_scale * size),
         "{}: torque {torque}",
         term.name()
     );
@@ -158,8 +166,11 @@ proptest! {
         for t in list {
             let e0 = t.energy(&r.pos).unwrap();
             let e1 = t.energy(&moved).unwrap();
+            // Exact in arithmetic; 1e-9 relative (absolute below |E| = 1e-6) allows the rounding
+            // of the moved coordinates, which energies built from differences to rest lengths,
+            // areas and angles amplify.
             prop_assert!(
-                (e0 - e1).abs() <= 1e-9 * e0.abs().max(1e-6),
+                abs_diff_eq!(e1, e0, epsilon = 1e-9 * e0.abs().max(1e-6)),
                 "{}: {e0} vs {e1}", t.name()
             );
         }
@@ -177,12 +188,14 @@ proptest! {
             paper += (0.5 * (p + q)).dot(normals[k]) * (q - p).length() / 2.0;
         }
         let area = ring::signed_area(&r.pos).unwrap();
-        prop_assert!((paper - area).abs() <= 1e-10 * area.abs());
+        // Two sums of the same area: equal up to rounding (1e-10 relative).
+        prop_assert!(relative_eq!(paper, area, max_relative = 1e-10), "{paper} vs {area}");
         prop_assert!(area > 0.0);
         ring::check_ring(&r.pos).unwrap();
         // Turning angles of a simple counterclockwise ring sum to 2 pi.
         let total: Real = ring::turning_angles_rad(&r.pos).unwrap().iter().sum();
-        prop_assert!((total - std::f64::consts::TAU).abs() < 1e-9);
+        // Exact for a simple ring; 1e-9 is the rounding of up to 300 angles.
+        prop_assert!(abs_diff_eq!(total, std::f64::consts::TAU, epsilon = 1e-9), "{total}");
     }
 
     #[test]
@@ -198,7 +211,8 @@ proptest! {
             let rb = 0.5 * (r.pos[k] + r.pos[(k + 1) % n]);
             let mag = cross(na, nb).abs();
             let paper = if (na - nb).dot(ra - rb) >= 0.0 { mag } else { -mag };
-            prop_assert!((paper - cross(na, nb)).abs() <= 1e-12);
+            // The same number by two formulas of unit vectors: equal up to rounding.
+            prop_assert!(abs_diff_eq!(paper, cross(na, nb), epsilon = 1e-12));
         }
     }
 }
