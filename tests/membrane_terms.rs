@@ -8,6 +8,7 @@
 
 use std::sync::Arc;
 
+use approx::{abs_diff_eq, assert_abs_diff_eq};
 use dpd_rbc::cells::{AUTO_SUBSTEP_PHASE, CellConfig, MembraneParams};
 use dpd_rbc::membrane::{
     AreaTerm, BendingTerm, EnergyTerm, GradientCheckOptions, GradientReport, MembraneError,
@@ -148,7 +149,9 @@ fn bending_at_its_exact_minimum_passes() {
     let pos = polygon(80, 3.05, Vector::ZERO, 0.0);
     let (_, _, b) = terms_at_minimum(&pos);
     let r = report(&b, &pos);
-    assert!(r.energy.abs() < 1e-10, "{r:?}");
+    // Zero at the minimum (measured ~1e-28); 1e-10 is far above that rounding and far below
+    // k_b kT.
+    assert_abs_diff_eq!(r.energy, 0.0, epsilon = 1e-10);
     assert!(r.passes(GRAD_TOL), "{r:?}");
     // Not passed by an inflated floor: 10 noise stays far below the forces a displacement of
     // 1e-6 bond lengths causes (curvature * 1e-6 l, about 1e-3 kT / r_c here).
@@ -263,7 +266,13 @@ proptest! {
         let m = model_with_user_terms(&pos, k_t, Vector::new(dx, dy));
         let r = report(&m, &pos);
         prop_assert!(r.worst_relative_error < GRAD_TOL, "{r:?}");
-        prop_assert!(r.energy_mismatch <= 1e-12 * r.energy.abs().max(1.0));
+        // `add_forces` returns the same energy as `energy` up to the rounding of summing it
+        // (1e-12 relative, absolute below |E| = 1).
+        prop_assert!(abs_diff_eq!(
+            r.energy_mismatch,
+            0.0,
+            epsilon = 1e-12 * r.energy.abs().max(1.0)
+        ));
 
         let mut f = vec![Vector::ZERO; n];
         let e = m.add_forces(&pos, &mut f).unwrap();
@@ -432,7 +441,10 @@ fn a_user_term_acts_on_a_running_cell() {
     let (end, drift) = (centroid(&pulled), centroid(&free) - start);
     eprintln!("tethered cell at {end} (target {target}), free cell drifted {drift}");
     assert!(drift.length() < 0.7, "free cell drifted {drift}");
-    assert!((end - target).length() < 0.5, "tethered cell at {end}");
+    // 0.5 r_c: the approach from 2 r_c away against the fluid's drag need not be complete in
+    // 4 t_DPD (measured 0.20 r_c short); the thermal spread in the tether,
+    // sqrt(kT / (k N)) = 0.05 r_c per axis, is far smaller.
+    assert_abs_diff_eq!(end.distance(target), 0.0, epsilon = 0.5);
     assert_eq!(pulled.barrier_stats().leaks, 0);
 }
 
