@@ -1,6 +1,7 @@
 //! Tests of the DPD fluid core: momentum conservation, the cell list, determinism, the
 //! thermostat, the ideal-gas equation of state and the work done per effect.
 
+use approx::{assert_abs_diff_eq, assert_relative_eq};
 use dpd_rbc::dpd::noise::Seed;
 use dpd_rbc::neighbors::{brute_force_pairs, cell_list_pairs};
 use dpd_rbc::observe::{BlockAverage, RadialDistribution};
@@ -38,7 +39,7 @@ fn mean_kt(builder: SimulationBuilder, equilibrate: u64, steps: u64) -> (f64, f6
 }
 
 /// Newton's third law holds bit for bit in the pair kernel, so the total force vanishes to the
-/// round-off of summing ~N forces of size ~a: |sum F| < 1e-10 sum |F|.
+/// round-off of summing ~N forces of size ~a: |sum F| < 1e-12 sum |F|.
 #[test]
 fn pair_forces_conserve_momentum() {
     let mut sim = fluid(8.0, 7.0, 6.0, 25.0, 45.0).seed(3).build().unwrap();
@@ -47,13 +48,10 @@ fn pair_forces_conserve_momentum() {
         let f = sim.particles().forces();
         let total: Vector = f.iter().copied().sum();
         let scale: f64 = f.iter().map(|v| v.length()).sum();
-        assert!(
-            total.length() < 1e-12 * scale,
-            "sum F = {total}, sum |F| = {scale}"
-        );
+        assert_abs_diff_eq!(total.length(), 0.0, epsilon = 1e-12 * scale);
     }
     // And the total momentum stays at its initial (zero) value to round-off.
-    assert!(sim.total_momentum().length() < 1e-10);
+    assert_abs_diff_eq!(sim.total_momentum().length(), 0.0, epsilon = 1e-10);
 }
 
 proptest! {
@@ -174,10 +172,8 @@ fn temperature_within_one_percent_at_dt_001() {
         let (kt, err) = replica_kt(make, 3, 6000);
         eprintln!("rho {density}, gamma {gamma}: kT = {kt} ± {err}");
         assert!(err < 3.3e-3, "rho {density}, gamma {gamma}: stderr {err}");
-        assert!(
-            (kt - 1.0).abs() < 0.01,
-            "rho {density}, gamma {gamma}: kT = {kt} ± {err}"
-        );
+        // 1 %: at least three replica standard errors from a correct result (doc comment).
+        assert_abs_diff_eq!(kt, 1.0, epsilon = 0.01);
     }
 }
 
@@ -240,14 +236,13 @@ fn ideal_gas_pressure_and_flat_rdf() {
     let n = sim.particles().len() as f64;
     let rho = n / sim.domain().area();
     let expected = rho * 1.0;
-    assert!(
-        (p.mean() - expected).abs() < 0.01 * expected,
-        "P = {} vs {expected}",
-        p.mean()
-    );
+    // 1 %: the time-step error of kT at dt = 0.01 (0.3-0.5 % in LAMMPS as well,
+    // docs/lammps_reference.md) plus the 3,000-step mean's scatter.
+    assert_relative_eq!(p.mean(), expected, max_relative = 0.01);
     // 300 samples of ~900 particles: each bin holds >= 3e4 pairs, so 5 % is > 5 sigma.
     for (r, g) in rdf.result() {
-        assert!((g - 1.0).abs() < 0.05, "g({r}) = {g}");
+        eprintln!("g({r}) = {g}");
+        assert_abs_diff_eq!(g, 1.0, epsilon = 0.05);
     }
 }
 
@@ -301,11 +296,8 @@ fn body_force_adds_momentum_at_the_set_rate() {
     sim.run(100).unwrap();
     let n = sim.particles().len() as f64;
     let expected = p0 + f * n * sim.time();
-    assert!(
-        (sim.total_momentum() - expected).length() < 1e-9,
-        "{} vs {expected}",
-        sim.total_momentum()
-    );
+    // Exact but for the round-off of 100 steps of force sums.
+    assert_abs_diff_eq!(sim.total_momentum().distance(expected), 0.0, epsilon = 1e-9);
 }
 
 /// Virial pressure (kinetic + conservative virial) against LAMMPS' `pair_style dpd` on the same
@@ -328,10 +320,8 @@ fn pressure_matches_lammps_reference() {
         }
         let (m, e) = (p.mean(), p.standard_error(20));
         eprintln!("rho {density}: P = {m} ± {e} (LAMMPS {reference})");
-        assert!(
-            (m - reference).abs() < 2e-3 * reference,
-            "rho {density}: P = {m} ± {e}, LAMMPS {reference}"
-        );
+        // 0.2 %: ten times the combined standard errors of the two codes' means (doc comment).
+        assert_relative_eq!(m, reference, max_relative = 2e-3);
     }
 }
 
