@@ -502,8 +502,7 @@ fn cell_rotation_records_what_the_tracker_records() {
         ring.reduced_area,
         reduced.iter().sum::<f64>() / reduced.len() as f64
     );
-    assert!(
-        ring.perimeter_ratio > 0.9 && ring.perimeter_ratio < 1.1,
-        "{ring:?}"
-    );
+    // The paper's stiff springs hold the perimeter at N l0; 10 % only checks that the ratio is
+    // the perimeter over N l0 and not another normalisation.
+    assert_abs_diff_eq!(ring.perimeter_ratio, 1.0, epsilon = 0.1);
 }
