@@ -73,6 +73,7 @@ impl StepNoise {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use approx::assert_abs_diff_eq;
 
     /// The one-multiplication form gives the bits of the textbook `sqrt3 (2 u - 1)`.
     #[test]
@@ -130,13 +131,11 @@ mod tests {
             step_corr += z * StepNoise::new(Seed(42), s as u64 + 1).zeta(k % 1000, 1000 + k % 977);
         }
         let n = draws as Real;
-        assert!((sum / n).abs() < 5e-3, "mean {}", sum / n);
-        assert!((sum2 / n - 1.0).abs() < 4.5e-3, "variance {}", sum2 / n);
-        assert!((lag / n).abs() < 5e-3, "lag-1 correlation {}", lag / n);
-        assert!(
-            (step_corr / n).abs() < 5e-3,
-            "step correlation {}",
-            step_corr / n
-        );
+        // The 5-sigma bounds of the doc comment (the correlations' standard error is that of
+        // the mean, 1e-3, for independent draws).
+        assert_abs_diff_eq!(sum / n, 0.0, epsilon = 5e-3);
+        assert_abs_diff_eq!(sum2 / n, 1.0, epsilon = 4.5e-3);
+        assert_abs_diff_eq!(lag / n, 0.0, epsilon = 5e-3);
+        assert_abs_diff_eq!(step_corr / n, 0.0, epsilon = 5e-3);
     }
 }

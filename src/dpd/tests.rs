@@ -8,6 +8,7 @@ use crate::neighbors::CellGrid;
 use crate::pairs::traversal::run;
 use crate::particles::{ParticleId, Particles, SpeciesId};
 use crate::species::{InteractionMatrix, PairParams, Species, SpeciesTable};
+use approx::assert_abs_diff_eq;
 
 impl DpdPairForces {
     /// Adds the DPD force on every particle of the cells `cells` to `out` (indexed from the
@@ -198,15 +199,25 @@ fn half_traversal_matches_full_traversal() {
         let sf = pair_forces_full(&dpd, &input, &list, &mut full);
         let sh = dpd.pair_forces(&input, &list, &mut half, Kernel::Full);
         assert_eq!(sf.pair_evaluations, sh.pair_evaluations, "{w} x {h}");
+        // The two traversals sum the same pair terms in different orders: equal up to the
+        // rounding of those sums, 1e-12 of the largest force (of the virial, absolute below 1),
+        // and the total force is zero to the rounding of N such forces.
         let scale = full.iter().map(|f| f.length()).fold(1.0, f64::max);
         for (f, g) in full.iter().zip(&half) {
-            assert!((*f - *g).length() < 1e-12 * scale, "{w} x {h}: {f} vs {g}");
+            assert_abs_diff_eq!(f.distance(*g), 0.0, epsilon = 1e-12 * scale);
         }
-        let rel = |x: f64, y: f64| (x - y).abs() <= 1e-12 * x.abs().max(1.0);
-        assert!(rel(sf.virial_conservative, sh.virial_conservative));
-        assert!(rel(sf.virial_total, sh.virial_total));
+        for (x, y) in [
+            (sf.virial_conservative, sh.virial_conservative),
+            (sf.virial_total, sh.virial_total),
+        ] {
+            assert_abs_diff_eq!(y, x, epsilon = 1e-12 * x.abs().max(1.0));
+        }
         let total: Vector = half.iter().copied().sum();
-        assert!(total.length() < 1e-12 * scale * p.len() as f64);
+        assert_abs_diff_eq!(
+            total.length(),
+            0.0,
+            epsilon = 1e-12 * scale * p.len() as f64
+        );
         // Adding instead of overwriting: the same forces on top of what was there (to
         // round-off: the stale value enters each particle's sum first instead of last).
         let mut added = vec![Vector::new(7.0, -3.0); p.len()];
@@ -218,9 +229,10 @@ fn half_traversal_matches_full_traversal() {
         assert_eq!(sa, sh);
         for (f, g) in half.iter().zip(&added) {
             let stale = Vector::new(7.0, -3.0);
-            assert!(
-                (*f + stale - *g).length() < 1e-12 * (scale + 7.0),
-                "{w} x {h}"
+            assert_abs_diff_eq!(
+                (*f + stale).distance(*g),
+                0.0,
+                epsilon = 1e-12 * (scale + 7.0)
             );
         }
     }
