@@ -105,7 +105,7 @@ mod tests {
     use crate::dpd::noise::{Seed, StepNoise};
     use crate::math::Vector;
     use crate::particles::ParticleId;
-    use approx::assert_relative_eq;
+    use approx::{abs_diff_eq, assert_relative_eq};
     use proptest::prelude::*;
 
     fn pair_at(d: Vector) -> Pair {
@@ -175,7 +175,7 @@ mod tests {
                 (u(d + Vector::Y * h) - u(d - Vector::Y * h)) / (2.0 * h),
             );
             let scale = 1.0 + t.force.length() + t.energy.abs();
-            prop_assert!((t.force + grad).length() <= 1e-6 * scale,
+            prop_assert!(abs_diff_eq!(t.force.distance(-grad), 0.0, epsilon = 1e-6 * scale),
                 "F = {} but -grad U = {}", t.force, -grad);
             // One rounding of the product apart (1e-15 relative).
             assert_relative_eq!(t.virial, d.dot(t.force), epsilon = 1e-12 * scale, max_relative = 1e-12);

@@ -400,7 +400,7 @@ mod tests {
     use crate::neighbors::{CellGrid, brute_force_pairs};
     use crate::pairs::{Morse, SpeciesPairs, check_cutoff};
     use crate::particles::{ParticleId, Particles};
-    use approx::assert_relative_eq;
+    use approx::{assert_abs_diff_eq, assert_relative_eq};
     use proptest::prelude::*;
 
     /// Uniform numbers in [0, 1) (a 64-bit LCG, top 53 bits).
@@ -540,14 +540,15 @@ mod tests {
             // ulps of the sum of |terms| (about 1e-16 each), well below 1e-12.
             assert_relative_eq!(t.energy, energy, max_relative = 1e-12, epsilon = 1e-12);
             assert_relative_eq!(t.virial, virial, max_relative = 1e-12, epsilon = 1e-12);
+            // The forces likewise, to 1e-12 of the sum of |F| (absolute below 1).
             let scale: f64 = f.iter().map(|x| x.length()).sum();
             for (a, b) in f.iter().zip(&force) {
-                assert!((*a - *b).length() <= 1e-12 * (1.0 + scale), "{a} vs {b}");
+                assert_abs_diff_eq!(a.distance(*b), 0.0, epsilon = 1e-12 * (1.0 + scale));
             }
             // Each pair adds +F and -F exactly; what is left is the rounding of each
             // particle's sum, some ulps of |F| per particle.
             let total: Vector = f.iter().copied().sum();
-            assert!(total.length() <= 1e-14 * scale, "{w} x {h}: {total}");
+            assert_abs_diff_eq!(total.length(), 0.0, epsilon = 1e-14 * scale);
         }
     }
 
@@ -593,7 +594,11 @@ mod tests {
         accumulate(&*boxed, &input(&p, &[]), &list, &mut g);
         for (a, b) in f.iter().zip(&g) {
             // The stale value enters each sum first instead of last: round-off only.
-            assert!((*a + Vector::new(1.0, -2.0) - *b).length() < 1e-12 * (1.0 + a.length()));
+            assert_abs_diff_eq!(
+                (*a + Vector::new(1.0, -2.0)).distance(*b),
+                0.0,
+                epsilon = 1e-12 * (1.0 + a.length())
+            );
         }
     }
 
@@ -649,8 +654,10 @@ mod tests {
             let (p, list) = scene(&domain, n, seed);
             let mut met = Vec::new();
             visit_pairs(&list, &p.position, cutoff, |i, j, d| {
+                // The same separation by another route (cell offsets against the minimum
+                // image of the difference): equal up to the rounding of box-sized coordinates.
                 let dm = domain.minimum_image(p.position[i] - p.position[j]);
-                assert!((d - dm).length() < 1e-12, "{d} vs {dm}");
+                assert_abs_diff_eq!(d.distance(dm), 0.0, epsilon = 1e-12);
                 met.push((i.min(j), i.max(j)));
             });
             met.sort_unstable();
