@@ -378,6 +378,7 @@ fn repair(ring: &[Vector], p: Vector, inside: bool) -> Vector {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use approx::abs_diff_eq;
     use proptest::prelude::*;
 
     proptest! {
@@ -400,15 +401,30 @@ mod tests {
             let ke = |v: Vector, a: Vector, b: Vector| {
                 0.5 * m * v.length_squared() + 0.5 * mb * (a.length_squared() + b.length_squared())
             };
+            // Exact in arithmetic: the tolerances are rounding, 1e-10 of the energy scale for
+            // momentum and energy, 1e-9 for the velocities derived from them.
             let scale = 1.0 + ke(v, va, vb);
-            prop_assert!((p(v2, va2, vb2) - p(v, va, vb)).length() < 1e-10 * scale);
+            prop_assert!(abs_diff_eq!(
+                p(v2, va2, vb2).distance(p(v, va, vb)),
+                0.0,
+                epsilon = 1e-10 * scale
+            ));
             let rel = v2 - (va2 * (1.0 - s) + vb2 * s);
             if stick {
+                // A one-sided bound: a stick may lose energy, never gain it.
                 prop_assert!(ke(v2, va2, vb2) <= ke(v, va, vb) + 1e-10 * scale);
-                prop_assert!(rel.length() < 1e-9 * scale);
+                prop_assert!(abs_diff_eq!(rel.length(), 0.0, epsilon = 1e-9 * scale));
             } else {
-                prop_assert!((ke(v2, va2, vb2) - ke(v, va, vb)).abs() < 1e-10 * scale);
-                prop_assert!((rel + (v - u)).length() < 1e-9 * scale);
+                prop_assert!(abs_diff_eq!(
+                    ke(v2, va2, vb2),
+                    ke(v, va, vb),
+                    epsilon = 1e-10 * scale
+                ));
+                prop_assert!(abs_diff_eq!(
+                    (rel + (v - u)).length(),
+                    0.0,
+                    epsilon = 1e-9 * scale
+                ));
             }
         }
     }

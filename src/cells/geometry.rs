@@ -99,6 +99,7 @@ pub fn sweep_hit(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use approx::assert_abs_diff_eq;
 
     #[test]
     fn square_contains_centre_not_outside() {
@@ -125,7 +126,9 @@ mod tests {
             0.0,
         )
         .unwrap();
-        assert!((hit.0 - 0.5).abs() < 1e-15 && (hit.1 - 0.5).abs() < 1e-15);
+        // Time and position along the segment: exact but for a few roundings near 1 (1e-15).
+        assert_abs_diff_eq!(hit.0, 0.5, epsilon = 1e-15);
+        assert_abs_diff_eq!(hit.1, 0.5, epsilon = 1e-15);
     }
 
     #[test]
@@ -141,8 +144,9 @@ mod tests {
             0.0,
         )
         .unwrap();
-        assert!((hit.0 - 0.75).abs() < 1e-15, "{hit:?}");
-        assert!((hit.1 - 0.3).abs() < 1e-15);
+        // Exact but for a few roundings near 1 (1e-15).
+        assert_abs_diff_eq!(hit.0, 0.75, epsilon = 1e-15);
+        assert_abs_diff_eq!(hit.1, 0.3, epsilon = 1e-15);
     }
 
     #[test]
@@ -159,7 +163,8 @@ mod tests {
         )
         .unwrap();
         let b = Vector::new(1.0, 0.0) + Vector::new(-1.0, 1.0) * hit.0;
-        assert!(cross(b, Vector::new(0.5, 0.5)).abs() < 1e-14);
+        // On the segment at the hit: collinear up to the rounding of the quadratic's root.
+        assert_abs_diff_eq!(cross(b, Vector::new(0.5, 0.5)), 0.0, epsilon = 1e-14);
         assert!(
             sweep_hit(
                 Vector::new(3.0, 3.0),

@@ -276,17 +276,17 @@ impl KellerSkalak2d {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use approx::assert_abs_diff_eq;
     use std::f64::consts::PI;
 
     #[test]
     fn keller_skalak_2d_limits() {
         // Nearly a circle, equal viscosities: 45 degrees, the membrane turns with the vorticity.
         let k = KellerSkalak2d::new(1e-4, 1.0).unwrap();
-        assert!((k.inclination_deg.unwrap() - 45.0).abs() < 0.01, "{k:?}");
-        assert!(
-            (k.tank_treading_over_shear - 1.0 / (4.0 * PI)).abs() < 1e-6,
-            "{k:?}"
-        );
+        // D = 1e-4 is off the limit by O(D) in the angle (about 0.006 degrees) and O(D^2) in
+        // the frequency: the tolerances hold those offsets.
+        assert_abs_diff_eq!(k.inclination_deg.unwrap(), 45.0, epsilon = 0.01);
+        assert_abs_diff_eq!(k.tank_treading_over_shear, 1.0 / (4.0 * PI), epsilon = 1e-6);
         // The threshold sits at 1 + 1/D: just below it tank-treads, just above it tumbles.
         let d = 0.49;
         let lc = 1.0 + 1.0 / d;
@@ -301,17 +301,20 @@ mod tests {
         // A very viscous inside is Jeffery's rigid ellipse: shear / (pi (r + 1/r)).
         let r = (1.0 - d) / (1.0 + d);
         let jeffery = 1.0 / (PI * (r + 1.0 / r));
+        // lambda = 1e9 is off the rigid limit by O(1 / lambda); 1e-6 holds it.
         let rigid = KellerSkalak2d::new(d, 1e9).unwrap();
-        assert!(
-            (rigid.tumbling_over_shear - jeffery).abs() < 1e-6,
-            "{rigid:?}"
-        );
+        assert_abs_diff_eq!(rigid.tumbling_over_shear, jeffery, epsilon = 1e-6);
         // At lambda = 1: cos 2 theta = g and f_tt = shear 2r / (1 + r^2) / (4 pi).
         let one = KellerSkalak2d::new(d, 1.0).unwrap();
         let g = (1.0 - r * r) / (1.0 + r * r);
-        assert!((one.inclination_deg.unwrap() - (0.5 * g.acos()).to_degrees()).abs() < 1e-9);
+        // Closed forms of the same expressions: equal up to rounding.
+        assert_abs_diff_eq!(
+            one.inclination_deg.unwrap(),
+            (0.5 * g.acos()).to_degrees(),
+            epsilon = 1e-9
+        );
         let ftt = 2.0 * r / (1.0 + r * r) / (4.0 * PI);
-        assert!((one.tank_treading_over_shear - ftt).abs() < 1e-12);
+        assert_abs_diff_eq!(one.tank_treading_over_shear, ftt, epsilon = 1e-12);
         assert!(KellerSkalak2d::new(0.0, 1.0).is_err());
         assert!(KellerSkalak2d::new(0.5, 0.0).is_err());
     }
