@@ -83,17 +83,25 @@ impl UnitSystem {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use approx::assert_abs_diff_eq;
 
-    /// The paper: 10 um channel, 40 um long, 1 mm/s, t_DPD = 1 ms.
+    /// The paper: 10 um channel, 40 um long, 1 mm/s, t_DPD = 1 ms. The conversions divide and
+    /// multiply by the SI unit sizes (1e-6 m, 1e-3 s), which are not exact in binary: the
+    /// tolerances are their rounding, relative 1e-12 for values of order 1 and 1e-18 s for
+    /// times of order 1e-3 s.
     #[test]
     fn paper_scaling() {
         let u = UnitSystem::paper();
         assert_eq!(u.length_from_um(10.0), 10.0);
-        assert!((u.velocity_from_mm_per_s(1.0) - 1.0).abs() < 1e-12);
-        assert!((u.time_to_s(1.0) - 1e-3).abs() < 1e-18);
+        assert_abs_diff_eq!(u.velocity_from_mm_per_s(1.0), 1.0, epsilon = 1e-12);
+        assert_abs_diff_eq!(u.time_to_s(1.0), 1e-3, epsilon = 1e-18);
         let v = UnitSystem::from_length_and_velocity(1e-6, 1e-3).unwrap();
-        assert!((v.time_s - u.time_s).abs() < 1e-18);
-        assert!((u.velocity_to_mm_per_s(u.velocity_from_mm_per_s(2.5)) - 2.5).abs() < 1e-12);
+        assert_abs_diff_eq!(v.time_s, u.time_s, epsilon = 1e-18);
+        assert_abs_diff_eq!(
+            u.velocity_to_mm_per_s(u.velocity_from_mm_per_s(2.5)),
+            2.5,
+            epsilon = 1e-12
+        );
         assert!(UnitSystem::from_length_and_velocity(-1.0, 1.0).is_err());
     }
 }

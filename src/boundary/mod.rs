@@ -350,6 +350,7 @@ impl WallGeometry {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use approx::assert_abs_diff_eq;
 
     fn geometry(reflection: Reflection) -> WallGeometry {
         Walls::new(SpeciesId(1))
@@ -377,8 +378,9 @@ mod tests {
         // m (v - v') with m = 2: the upper wall gets (2 (0.5 - 3.5), 2 (1 - -1)).
         assert_eq!(c.impulse[1], Vector::new(-6.0, 4.0));
         assert_eq!(c.impulse[0], Vector::new(2.0 * 0.6, -4.0));
-        assert!((r[0].y - 8.8).abs() < 1e-12);
-        assert!((r[1].y - 1.1).abs() < 1e-12);
+        // Mirrored about the walls at 9 and 1: exact but for the rounding of 9.2 and 0.9.
+        assert_abs_diff_eq!(r[0].y, 8.8, epsilon = 1e-12);
+        assert_abs_diff_eq!(r[1].y, 1.1, epsilon = 1e-12);
         assert_eq!(v[0], Vector::new(3.5, -1.0));
         assert_eq!(v[1], Vector::new(-0.3, 1.0));
         assert_eq!(v[2], Vector::new(1.0, 1.0));

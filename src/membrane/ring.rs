@@ -363,6 +363,7 @@ pub fn regular_polygon(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use approx::abs_diff_eq;
 
     #[test]
     fn square_area_and_normals() {
@@ -377,9 +378,10 @@ mod tests {
         // bond 0 runs along +x at the bottom: outward normal is -y.
         assert_eq!(normals(&sq).unwrap()[0], Vector::new(0.0, -1.0));
         let th = turning_angles_rad(&sq).unwrap();
+        // Each corner turns by pi/2, up to the rounding of the angle's evaluation.
         assert!(
             th.iter()
-                .all(|t| (t - std::f64::consts::FRAC_PI_2).abs() < 1e-15)
+                .all(|t| abs_diff_eq!(*t, std::f64::consts::FRAC_PI_2, epsilon = 1e-15))
         );
         check_ring(&sq).unwrap();
         let mut cw = sq;

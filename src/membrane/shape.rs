@@ -142,6 +142,7 @@ pub fn describe(pos: &[Vector]) -> Result<ShapeDescriptors, MembraneError> {
 mod tests {
     use super::*;
     use crate::membrane::ring::regular_polygon;
+    use approx::assert_abs_diff_eq;
 
     #[test]
     fn ellipse_descriptors() {
@@ -159,21 +160,30 @@ mod tests {
             })
             .collect();
         let d = describe(&pos).unwrap();
-        assert!((d.length - 6.0).abs() < 1e-9, "{d:?}");
-        assert!((d.width - 2.0).abs() < 1e-3, "{d:?}");
-        assert!((d.waist - 2.0).abs() < 1e-3, "{d:?}");
-        assert!((d.long_axis_rad - rot).abs() < 1e-9);
-        assert!((d.centroid - Vector::new(1.0, 2.0)).length() < 1e-12);
+        // The tips are beads, and the axis and centroid follow from the symmetric sampling:
+        // these are exact but for rounding (1e-9, 1e-12). Width, waist and curvatures are
+        // measured on the 400-gon's edges and turning angles: the tolerances hold its
+        // discretisation error.
+        assert_abs_diff_eq!(d.length, 6.0, epsilon = 1e-9);
+        assert_abs_diff_eq!(d.width, 2.0, epsilon = 1e-3);
+        assert_abs_diff_eq!(d.waist, 2.0, epsilon = 1e-3);
+        assert_abs_diff_eq!(d.long_axis_rad, rot, epsilon = 1e-9);
+        assert_abs_diff_eq!(
+            d.centroid.distance(Vector::new(1.0, 2.0)),
+            0.0,
+            epsilon = 1e-12
+        );
         assert!(!d.concave && !d.biconcave);
         // Curvature of an ellipse: a / b^2 at the tips, b / a^2 on the flanks.
-        assert!((d.max_curvature - 3.0).abs() < 0.01, "{d:?}");
-        assert!((d.min_curvature - 1.0 / 9.0).abs() < 1e-3, "{d:?}");
+        assert_abs_diff_eq!(d.max_curvature, 3.0, epsilon = 0.01);
+        assert_abs_diff_eq!(d.min_curvature, 1.0 / 9.0, epsilon = 1e-3);
     }
 
     #[test]
     fn circle_is_round() {
         let pos = regular_polygon(100, 2.0, Vector::ZERO, 0.0).unwrap();
         let d = describe(&pos).unwrap();
-        assert!((d.reduced_area - 1.0).abs() < 1e-3);
+        // A regular N-gon's reduced area is pi / (N tan(pi / N)): 1 - 3.3e-4 at N = 100.
+        assert_abs_diff_eq!(d.reduced_area, 1.0, epsilon = 1e-3);
     }
 }

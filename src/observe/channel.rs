@@ -378,7 +378,11 @@ fn r_squared(pts: &[(Real, Real)], f: impl Fn(Real) -> Real) -> Real {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use approx::assert_abs_diff_eq;
 
+    /// A least-squares fit through exact points: the tolerances are the rounding of the normal
+    /// equations (1e-12 for the coefficients and derived numbers; 1e-9 for the slip lengths,
+    /// which combine the three fitted coefficients through the discriminant's square root).
     #[test]
     fn exact_parabola_is_recovered() {
         let pts: Vec<_> = (0..20)
@@ -394,14 +398,15 @@ mod tests {
             c2: c[2],
             r2: r_squared(&pts, |y| c[0] + c[1] * y + c[2] * y * y),
         };
-        assert!((fit.c2 + 0.3).abs() < 1e-12, "{fit:?}");
-        assert!((fit.r2 - 1.0).abs() < 1e-12);
-        assert!(fit.slip_length(1.0).abs() < 1e-9);
-        assert!(fit.slip_length(11.0).abs() < 1e-9);
-        assert!((fit.slip_length(2.0) - 1.0).abs() < 1e-9);
+        assert_abs_diff_eq!(fit.c2, -0.3, epsilon = 1e-12);
+        assert_abs_diff_eq!(fit.r2, 1.0, epsilon = 1e-12);
+        assert_abs_diff_eq!(fit.slip_length(1.0), 0.0, epsilon = 1e-9);
+        assert_abs_diff_eq!(fit.slip_length(11.0), 0.0, epsilon = 1e-9);
+        assert_abs_diff_eq!(fit.slip_length(2.0), 1.0, epsilon = 1e-9);
         // rho F / (2 |c2|) with rho F = 0.6: eta = 1.
-        assert!((fit.viscosity(6.0, 0.1) - 1.0).abs() < 1e-12);
+        assert_abs_diff_eq!(fit.viscosity(6.0, 0.1), 1.0, epsilon = 1e-12);
         let line = fit_polynomial::<2>(&[(0.0, 1.0), (1.0, 3.0), (2.0, 5.0)]).unwrap();
-        assert!((line[0] - 1.0).abs() < 1e-12 && (line[1] - 2.0).abs() < 1e-12);
+        assert_abs_diff_eq!(line[0], 1.0, epsilon = 1e-12);
+        assert_abs_diff_eq!(line[1], 2.0, epsilon = 1e-12);
     }
 }

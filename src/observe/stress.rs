@@ -273,7 +273,7 @@ mod tests {
     use crate::neighbors::CellGrid;
     use crate::particles::{ParticleId, SpeciesId};
     use crate::species::{InteractionMatrix, PairParams, Species, SpeciesTable};
-    use approx::assert_relative_eq;
+    use approx::{assert_abs_diff_eq, assert_relative_eq};
 
     /// The sampler's pair term equals the O(N^2) Irving–Kirkwood sum over minimum-image pairs
     /// (lower index first), up to summation order, with and without the periodic wrap in y;
@@ -364,13 +364,14 @@ mod tests {
         p.add_kinetic(-0.1, 9.0); // outside: dropped
         p.finish_sample();
         let c: Vec<f64> = p.configurational.clone();
+        // Fractions of short decimal lengths: exact but for their rounding (1e-12).
         let expect = [0.3, 0.5, 0.2, 2.0 + 1.0];
         for (got, want) in c.iter().zip(expect) {
-            assert!((got - want).abs() < 1e-12, "{c:?}");
+            assert_abs_diff_eq!(*got, want, epsilon = 1e-12);
         }
         // tau = -(sum) / (L dy): bin 1 holds the kinetic 4 and the pair 0.5.
         let b = p.bins();
-        assert!((b[1].total + (4.0 + 0.5) / (2.0 * 0.25)).abs() < 1e-12);
-        assert!((b[1].kinetic + 4.0 / 0.5).abs() < 1e-12);
+        assert_abs_diff_eq!(b[1].total, -(4.0 + 0.5) / (2.0 * 0.25), epsilon = 1e-12);
+        assert_abs_diff_eq!(b[1].kinetic, -4.0 / 0.5, epsilon = 1e-12);
     }
 }
