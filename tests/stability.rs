@@ -9,6 +9,7 @@
 
 use std::sync::OnceLock;
 
+use approx::{assert_abs_diff_eq, assert_relative_eq};
 use dpd_rbc::cells::{CellConfig, MembraneParams, Substeps};
 use dpd_rbc::membrane::DeflationProtocol;
 use dpd_rbc::prelude::*;
@@ -121,14 +122,19 @@ fn paper_fluid_at_dt_001_is_stable() {
     let f = rep.stiffest().unwrap();
     eprintln!("{rep:#?}");
     assert!(f.effect.contains("friction"));
-    // w = 45 * 6 * pi / 12 * 2 = 141.37; w dt = 1.4137.
-    assert!((f.rate - 141.37).abs() < 0.01, "{f:?}");
-    assert!((f.dt_limit - 0.014147).abs() < 1e-5, "{f:?}");
+    // w = 45 * 6 * pi / 12 * 2 = 141.37; w dt = 1.4137; dt limit 2 / w = 0.014147. The
+    // tolerances are the rounding of the written values (2 decimals, 6 decimals).
+    assert_abs_diff_eq!(f.rate, 141.37, epsilon = 0.01);
+    assert_abs_diff_eq!(f.dt_limit, 0.014147, epsilon = 1e-5);
     let kt = run_kt(&mut sim, 600).unwrap();
     eprintln!("kT {kt}");
-    assert!((kt - 1.0).abs() < 0.02, "kT {kt}");
+    // +-2 %: the case's bound on the time-step error of kT at dt = 0.01 (measured 1.0065,
+    // docs/validation.md).
+    assert_abs_diff_eq!(kt, 1.0, epsilon = 0.02);
+    // Momentum is conserved exactly but for round-off (pair forces are +F and exactly -F);
+    // 1e-8 per particle allows the round-off of 600 steps of force sums.
     let p = sim.total_momentum().length() / sim.mobile_count() as f64;
-    assert!(p < 1e-8, "momentum {p}");
+    assert_abs_diff_eq!(p, 0.0, epsilon = 1e-8);
 }
 
 /// Case 2. At the edge, dt = 0.014 (w dt = 1.98): accepted, kT within 5 %.
@@ -142,7 +148,9 @@ fn friction_edge_dt_0014_runs() {
     .unwrap();
     let kt = run_kt(&mut sim, 600).unwrap();
     eprintln!("kT {kt}");
-    assert!((kt - 1.0).abs() < 0.05, "kT {kt}");
+    // +-5 %: the case's bound on the time-step error of kT at the friction edge (measured
+    // 1.021; dt 0.02 heats by 50 %, docs/validation.md).
+    assert_abs_diff_eq!(kt, 1.0, epsilon = 0.05);
 }
 
 /// Cases 3–5. dt = 0.02, 0.03, 0.05 at rho 6, gamma 45 (w dt = 2.8–7.1): refused, naming the
@@ -175,11 +183,13 @@ fn weak_friction_fluid_at_dt_005_runs() {
     .unwrap();
     let kt = run_kt(&mut sim, 400).unwrap();
     eprintln!("kT {kt}");
-    assert!((kt - 1.0).abs() < 0.15, "kT {kt}");
+    // +-15 %: the case's stability bound at this dt (measured 1.030).
+    assert_abs_diff_eq!(kt, 1.0, epsilon = 0.15);
 }
 
-/// Case 7. A huge repulsion a = 2000 at dt = 0.05 (advisory limit only): the run stops with
-/// `Error::Unstable` and the last good state is finite.
+/// Case 7. A huge repulsion a = 2000 at dt = 0.05 (advisory limit only, phase 9.7): the first
+/// step already moves a particle by ~4 r_c, so the run stops at step 1 with `Error::Unstable`
+/// naming "displacement", and the last good state (step 0) is finite.
 #[test]
 fn huge_repulsion_is_reported_unstable() {
     let fluid = Fluid {
@@ -201,6 +211,7 @@ fn huge_repulsion_is_reported_unstable() {
             ..
         }) => {
             eprintln!("unstable at {step}: {quantity}; {hint}");
+            assert_eq!((step, quantity), (1, "displacement"));
             assert!(hint.contains("stiffest effect"));
             let g = sim.last_good_state().expect("kept");
             assert_eq!(g.step, step - 1);
@@ -226,7 +237,8 @@ fn no_friction_conserves_momentum() {
     let p = sim.total_momentum().length() / sim.mobile_count() as f64;
     eprintln!("kT {kt}, momentum/particle {p:e}");
     assert!((0.5..3.0).contains(&kt), "kT {kt}");
-    assert!(p < 1e-9, "momentum {p}");
+    // Exact conservation but for round-off (measured 1.9e-16 per particle).
+    assert_abs_diff_eq!(p, 0.0, epsilon = 1e-9);
 }
 
 /// Case 9. Very large gamma = 1000 (rho 3): refused at dt = 0.01 (w dt = 15.7); accepted at
@@ -242,7 +254,8 @@ fn very_large_gamma_refused_then_run_at_small_dt() {
     let mut sim = Fluid { dt: 0.001, ..f }.build().unwrap();
     let kt = run_kt(&mut sim, 400).unwrap();
     eprintln!("kT {kt}");
-    assert!((kt - 1.0).abs() < 0.03, "kT {kt}");
+    // +-3 %: the case's bound on the mean kT's scatter and time-step error (measured 0.993).
+    assert_abs_diff_eq!(kt, 1.0, epsilon = 0.03);
 }
 
 /// Case 10. a = 0 (ideal gas): kT within 3 %, pressure within 5 % of rho kT.
@@ -256,7 +269,8 @@ fn ideal_gas_is_stable() {
     .unwrap();
     let kt = run_kt(&mut sim, 600).unwrap();
     eprintln!("kT {kt}, P {}", sim.pressure());
-    assert!((kt - 1.0).abs() < 0.03, "kT {kt}");
+    // +-3 %: the case's bound on the mean kT's scatter and time-step error (measured 1.023).
+    assert_abs_diff_eq!(kt, 1.0, epsilon = 0.03);
 }
 
 /// Case 11. kT = 0: no random force; the lattice start cools to kT < 0.05 and stays finite.
@@ -310,7 +324,8 @@ fn very_high_density() {
     .unwrap();
     let kt = run_kt(&mut sim, 400).unwrap();
     eprintln!("kT {kt}");
-    assert!((kt - 1.0).abs() < 0.05, "kT {kt}");
+    // +-5 %: the case's bound on the time-step error of kT (measured 1.0005).
+    assert_abs_diff_eq!(kt, 1.0, epsilon = 0.05);
 }
 
 /// Case 15. Coincident particles (r = 0, no direction: the pair is skipped until they separate)
@@ -332,8 +347,9 @@ fn coincident_and_cutoff_pairs() {
     assert_finite(&sim);
     sim.run(200).unwrap();
     assert_finite(&sim);
+    // Exact conservation but for round-off: the change of the total momentum is zero.
     let p = sim.total_momentum() - Vector::new(0.1, -0.2) * 60.0;
-    assert!(p.length() < 1e-9, "momentum change {p}");
+    assert_abs_diff_eq!(p.length(), 0.0, epsilon = 1e-9);
 }
 
 /// Case 16. Groot–Warren lambda = 0.65 at dt = 0.01: stable (it runs cold: kT within 10 %, see
@@ -348,7 +364,9 @@ fn lambda_065_runs() {
     .unwrap();
     let kt = run_kt(&mut sim, 600).unwrap();
     eprintln!("kT {kt}");
-    assert!((kt - 1.0).abs() < 0.10, "kT {kt}");
+    // +-10 %: the case's bound, wide enough for the known cold bias of lambda = 0.65 at this
+    // dt (measured 0.930).
+    assert_abs_diff_eq!(kt, 1.0, epsilon = 0.10);
 }
 
 /// Case 17. `set_dt` into the unstable range is refused and leaves dt unchanged.
@@ -362,7 +380,8 @@ fn set_dt_beyond_limit_is_refused() {
     );
     assert_eq!(sim.integrator().dt, 0.01);
     sim.set_dt(0.005).unwrap();
-    assert!((sim.stability_report().dt - 0.005).abs() < 1e-15);
+    // The report is rebuilt for the new dt; 1e-15 allows for round-off in storing it.
+    assert_abs_diff_eq!(sim.stability_report().dt, 0.005, epsilon = 1e-15);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -440,53 +459,51 @@ fn stiff_membrane_without_substeps_is_refused() {
     assert_refused_dt(b.build(), "membrane");
 }
 
-/// Case 23. The paper's moduli with one sub-step (omega_max dt = 1.3, accepted by the bound
-/// 2 but not by the coupled scene): stops with `Error::Unstable`, or runs with bounded area.
+/// Case 23. The paper's moduli with one sub-step (omega_max dt = 1.29, inside the membrane's
+/// bound 2, so accepted): the coupled scene runs 400 steps with the worst instantaneous area and
+/// perimeter errors within 5 % (measured 2.0 % and 1.2 %; 3,000 steps stay within about 3.3 %
+/// and 1.3 %). The membrane's explicit bound is the one that decides stability here: the advisory
+/// friction at the membrane (phase 2.05) is an upper estimate and does not drive the run
+/// unstable, so an `Error::Unstable` in this scene is a regression.
 #[test]
-fn paper_membrane_with_one_substep_is_caught_or_bounded() {
+fn paper_membrane_with_one_substep_stays_bounded() {
     let scene = ChannelCell {
         substeps: Substeps::Fixed(1),
         ..short_channel()
     };
-    match run_cell(&scene, 400) {
-        Err(Error::Unstable { step, quantity, .. }) => {
-            eprintln!("unstable at step {step}: {quantity}")
-        }
-        Ok((a, p, _)) => {
-            eprintln!("ran: area {a}, perimeter {p}");
-            assert!(a < 0.05 && p < 0.05);
-        }
-        Err(e) => panic!("unexpected error {e}"),
-    }
+    let (a, p, sim) =
+        run_cell(&scene, 400).unwrap_or_else(|e| panic!("expected 400 bounded steps, got {e}"));
+    eprintln!("ran: area {a}, perimeter {p}");
+    assert_eq!(sim.cells()[0].substeps(), 1);
+    assert!(a < 0.05 && p < 0.05, "area {a}, perimeter {p}");
 }
 
-/// Case 24. Strong driving: mean velocity 10 mm/s (10x the paper's): stops with
-/// `Error::Unstable`, or runs with no leak, no lost particle, all values finite — and a large
-/// but bounded deformation. At 10x the body force is F = 2.1 per particle; the pressure drop
-/// across a cell ~5 r_c long, rho F L ~ 63 kT / r_c^2, is comparable with the area term's
-/// restoring pressure per unit relative area, k_a / A0 = 314 kT / r_c^2, so area changes of
-/// 20–30 % are the physics of this model at this drive, not a numerical failure (the paper's
-/// drive changes the area by 1–4 %). Bounds: area and perimeter within 50 % (the guard already
-/// stops any bond beyond 2 l0).
+/// Case 24. Strong driving: mean velocity 10 mm/s (10x the paper's) runs 300 steps with no
+/// leak, no lost particle, all values finite, and a large but bounded deformation. At 10x the
+/// body force is F = 2.1 per particle; the pressure drop across a cell ~5 r_c long,
+/// rho F L ~ 63 kT / r_c^2, is comparable with the area term's restoring pressure per unit
+/// relative area, k_a / A0 = 314 kT / r_c^2, so area changes of 20–30 % are the physics of this
+/// model at this drive, not a numerical failure (the paper's drive changes the area by 1–4 %).
+/// Measured: as the flow starts the area shrinks by up to 34 % and the perimeter grows by up to
+/// 20 % (both within the first ~110 steps), then both relax, to about -7 % and +2 % (3,000 steps
+/// stay there). Bounds: area
+/// and perimeter within 50 % (the guard already stops any bond beyond 2 l0, so an
+/// `Error::Unstable` here is a regression), and the area change above 20 %, so that the case
+/// does drive the cell hard.
 #[test]
-fn strong_driving() {
+fn strong_driving_deforms_the_cell_within_bounds() {
     let scene = ChannelCell {
         mean_velocity: 10.0,
         ..short_channel()
     };
-    match run_cell(&scene, 300) {
-        Err(Error::Unstable {
-            step,
-            quantity,
-            hint,
-            ..
-        }) => eprintln!("unstable at step {step}: {quantity} ({hint})"),
-        Ok((a, p, _)) => {
-            eprintln!("ran: area {a}, perimeter {p}");
-            assert!(a < 0.5 && p < 0.5);
-        }
-        Err(e) => panic!("unexpected error {e}"),
-    }
+    let (a, p, _) =
+        run_cell(&scene, 300).unwrap_or_else(|e| panic!("expected 300 bounded steps, got {e}"));
+    eprintln!("ran: area {a}, perimeter {p}");
+    assert!(a < 0.5 && p < 0.5, "area {a}, perimeter {p}");
+    assert!(
+        a > 0.2,
+        "area {a}: the 10x drive should deform the cell strongly"
+    );
 }
 
 /// Case 25. A cell lying along the flow with its lowest bead 0.3 r_c from the lower wall:
@@ -557,7 +574,7 @@ fn overstretched_bonds_are_caught() {
 /// Case 27. A membrane that must fold: stiff springs (k_s = 1e4) hold the bonds while a
 /// spontaneous angle theta0 = +-1.5 rad per bead (80 beads would turn by 120 rad) and k_b = 200,
 /// with no area term, curl the ring. The guard stops it with "membrane self-intersection"
-/// (measured: step 45 for +1.5, step 23 for -1.5), never a NaN.
+/// (measured: step 48 for +1.5, step 22 for -1.5), never a NaN.
 #[test]
 fn folding_membrane_is_caught() {
     for th in [1.5, -1.5] {
@@ -727,15 +744,11 @@ fn soak(steps: u64) {
     );
     assert!(wa < 0.03, "area {wa}");
     assert!(wp < 0.02, "perimeter {wp}");
-    assert!((kt_mean - 1.0).abs() < 0.02, "transverse kT {kt_mean}");
-    assert!(
-        (kt_last / kt_first - 1.0).abs() < 0.01,
-        "transverse kT drifts {kt_first} -> {kt_last}"
-    );
-    assert!(
-        (u_last / u_first - 1.0).abs() < 0.03,
-        "plasma u drifts {u_first} -> {u_last}"
-    );
+    // The tolerances are the drift bounds of the doc comment: kT within 2 % of 1, its halves
+    // within 1 % (one window's mean scatters by ~1 %), the plasma velocity's halves within 3 %.
+    assert_abs_diff_eq!(kt_mean, 1.0, epsilon = 0.02);
+    assert_relative_eq!(kt_last, kt_first, max_relative = 0.01);
+    assert_relative_eq!(u_last, u_first, max_relative = 0.03);
     assert!(clearance > 0.5, "bead {clearance} from a wall");
     assert_eq!(sim.barrier_stats().leaks, 0);
     assert_eq!(sim.lost_particles(), 0);
