@@ -14,7 +14,7 @@
 //! long-wavelength instability of Kolmogorov-type flows) and the fitted viscosity is too high
 //! (docs/validation.md, "Channel flow"). `--mean-velocity U`
 //! chooses `F = 12 eta U / (rho H^2)` (plane Poiseuille mean velocity `U = rho F H^2 / (12 eta)`)
-//! with the issue's 2-D kinetic-theory estimate of the viscosity for the weights
+//! with the 2-D kinetic-theory estimate of the viscosity for the weights
 //! `w_D = (1 - r/r_c)^2`:
 //!
 //! ```text

@@ -93,7 +93,7 @@ fn terms(pos: &[Vector], p: &Params) -> (SpringTerm, AreaTerm, BendingTerm, Memb
     (s, a, b, m)
 }
 
-/// Tolerance on the worst relative force error (the issue asks for about 1e-6).
+/// Tolerance on the worst relative force error (the design target: about 1e-6).
 const GRAD_TOL: Real = 1e-6;
 
 fn check_term(term: &dyn EnergyTerm, pos: &[Vector]) -> Result<(), TestCaseError> {

@@ -97,7 +97,7 @@ impl EnergyTerm for Wrong<'_> {
 // ---------------------------------------------------------------------------------------------
 // Configurations
 
-/// Tolerance of the relative part of `GradientReport::passes` (the 1e-6).
+/// Tolerance of the relative part of `GradientReport::passes` (the design target: 1e-6).
 const GRAD_TOL: Real = 1e-6;
 
 /// A counterclockwise regular polygon of `n` beads, radius `radius`, centred at `centre`.

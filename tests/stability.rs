@@ -663,7 +663,7 @@ fn plasma_velocity(sim: &Simulation, plasma: SpeciesId) -> f64 {
     sum / n as f64
 }
 
-/// The paper's scene for `steps` steps, with the drift bounds on temperature, area,
+/// The paper's scene for `steps` steps, with the drift bounds (the stability target) on temperature, area,
 /// perimeter and energy, judged on means over windows of 1,000 steps (10 snapshots, 10 t_DPD;
 /// the instantaneous area fluctuates by sqrt(kT/k_a) = 1.3 %, and the extremes are printed):
 /// every window's mean area within 3 % of A0 and perimeter within 2 % of N l0; the transverse
