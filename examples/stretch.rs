@@ -141,7 +141,13 @@ fn main() {
             return None;
         }
         let (sw, sx, sy, sxx, sxy) = pts.iter().fold((0.0, 0.0, 0.0, 0.0, 0.0), |a, &(x, y, w)| {
-            (a.0 + w, a.1 + w * x, a.2 + w * y, a.3 + w * x * x, a.4 + w * x * y)
+            (
+                a.0 + w,
+                a.1 + w * x,
+                a.2 + w * y,
+                a.3 + w * x * x,
+                a.4 + w * x * y,
+            )
         });
         let slope = (sw * sxy - sx * sy) / (sw * sxx - sx * sx);
         let intercept = (sy - slope * sx) / sw;

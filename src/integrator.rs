@@ -52,10 +52,7 @@ impl Integrator for GrootWarren {
     }
 
     fn first_half(&self, system: &mut System) {
-        let vv = VelocityVerlet {
-            dt: system.dt,
-            lambda: system.lambda,
-        };
+        let vv = VelocityVerlet::of(system);
         let p = &mut system.particles;
         kick_drift(
             &vv,
@@ -72,10 +69,7 @@ impl Integrator for GrootWarren {
     }
 
     fn second_half(&self, system: &mut System, check: Option<Real>) -> bool {
-        let vv = VelocityVerlet {
-            dt: system.dt,
-            lambda: system.lambda,
-        };
+        let vv = VelocityVerlet::of(system);
         let p = &mut system.particles;
         kick(
             &vv,
@@ -139,6 +133,14 @@ impl VelocityVerlet {
             return Err(Error::invalid("lambda", self.lambda, "must lie in [0, 1]"));
         }
         Ok(())
+    }
+
+    /// The parameters `system` runs with.
+    pub(crate) fn of(system: &System) -> Self {
+        Self {
+            dt: system.dt,
+            lambda: system.lambda,
+        }
     }
 
     /// `true` if the predicted velocity differs from the half-step velocity.

@@ -191,6 +191,28 @@ impl System {
         &self.cell_list
     }
 
+    /// The inputs of a pair pass over the current state: positions, `velocity` (the force
+    /// velocities or the plain ones), ids, species, the frozen species `frozen`, the noise of
+    /// the current step.
+    pub(crate) fn pair_input<'a>(
+        &'a self,
+        velocity: &'a [Vector],
+        frozen: &'a [bool],
+        virial: bool,
+    ) -> crate::pairs::PairInput<'a> {
+        let p = &self.particles;
+        crate::pairs::PairInput {
+            position: &p.position,
+            velocity,
+            id: &p.id,
+            species: &p.species,
+            frozen,
+            noise: crate::dpd::noise::StepNoise::new(self.seed, self.step),
+            inv_sqrt_dt: 1.0 / self.dt.sqrt(),
+            virial,
+        }
+    }
+
     /// Per species index, `true` if frozen.
     pub(crate) fn frozen_species(&self) -> Vec<bool> {
         self.inv_mass.iter().map(|&m| m == 0.0).collect()

@@ -3,13 +3,11 @@
 use serde::{Deserialize, Serialize};
 
 use super::Force;
-use crate::dpd::noise::StepNoise;
 use crate::dpd::{DpdPairForces, Kernel, PairSums};
 use crate::effects::{Effect, Stage, WorkCounters};
 use crate::error::{Error, Result};
 use crate::guard::{self, EffectLimit};
 use crate::math::Vector;
-use crate::pairs::PairInput;
 use crate::system::System;
 
 /// The DPD pair forces (eqs 7-12: conservative, dissipative and random), evaluated once per
@@ -63,19 +61,9 @@ impl DpdForce {
         if self.track_virial {
             return self.work.sums.virial_conservative;
         }
-        let p = &system.particles;
         let frozen = system.frozen_species();
-        let input = PairInput {
-            position: &p.position,
-            velocity: &p.velocity,
-            id: &p.id,
-            species: &p.species,
-            frozen: &frozen,
-            noise: StepNoise::new(system.seed, system.step),
-            inv_sqrt_dt: 1.0 / system.dt().sqrt(),
-            virial: true,
-        };
-        let mut scratch = vec![Vector::ZERO; p.len()];
+        let input = system.pair_input(&system.particles.velocity, &frozen, true);
+        let mut scratch = vec![Vector::ZERO; system.particles.len()];
         self.pairs
             .pair_forces(
                 &input,
@@ -117,18 +105,8 @@ impl Force for DpdForce {
     }
 
     fn add_forces(&mut self, system: &System, force: &mut [Vector]) -> Result<()> {
-        let p = &system.particles;
         let frozen = system.frozen_species();
-        let input = PairInput {
-            position: &p.position,
-            velocity: system.force_velocities(),
-            id: &p.id,
-            species: &p.species,
-            frozen: &frozen,
-            noise: StepNoise::new(system.seed, system.step),
-            inv_sqrt_dt: 1.0 / system.dt().sqrt(),
-            virial: self.track_virial,
-        };
+        let input = system.pair_input(system.force_velocities(), &frozen, self.track_virial);
         let sums = self
             .pairs
             .pair_forces(&input, system.cell_list(), force, Kernel::Full);

@@ -3,10 +3,9 @@
 use serde::{Deserialize, Serialize};
 
 use super::Force;
-use crate::dpd::noise::StepNoise;
 use crate::error::{Error, Result};
 use crate::math::Vector;
-use crate::pairs::{PairEvaluator, PairInput, PairTotals, check_cutoff, traversal};
+use crate::pairs::{PairEvaluator, PairTotals, check_cutoff, traversal};
 use crate::system::System;
 
 /// A user pair potential (a [`PairEvaluator`], e.g. [`Morse`](crate::pairs::Morse) adhesion
@@ -71,18 +70,8 @@ impl Force for PairForce {
     }
 
     fn add_forces(&mut self, system: &System, force: &mut [Vector]) -> Result<()> {
-        let p = &system.particles;
         let frozen = system.frozen_species();
-        let input = PairInput {
-            position: &p.position,
-            velocity: system.force_velocities(),
-            id: &p.id,
-            species: &p.species,
-            frozen: &frozen,
-            noise: StepNoise::new(system.seed, system.step),
-            inv_sqrt_dt: 1.0 / system.dt().sqrt(),
-            virial: true,
-        };
+        let input = system.pair_input(system.force_velocities(), &frozen, true);
         self.last =
             traversal::accumulate(self.evaluator.as_ref(), &input, system.cell_list(), force);
         self.evaluations += 1;

@@ -186,10 +186,7 @@ impl Simulation {
 
     /// The integrator parameters.
     pub fn integrator(&self) -> VelocityVerlet {
-        VelocityVerlet {
-            dt: self.system.dt,
-            lambda: self.system.lambda,
-        }
+        VelocityVerlet::of(&self.system)
     }
 
     /// Target `kT` of the thermostat.
