@@ -30,7 +30,7 @@ mod common;
 use std::io::Write;
 use std::time::Instant;
 
-use common::{Args, Series, fail, svg_plot};
+use common::legacy::{Args, Series, fail, svg_plot};
 use dpd_rbc::cells::Substeps;
 use dpd_rbc::membrane::DeflationProtocol;
 use dpd_rbc::observe::{BlockAverage, CellShapeTracker, ChannelProfile, Schedule, Thermodynamics};
@@ -166,7 +166,7 @@ fn main() {
     let sub_len = if quick { 5 } else { 9 };
     let planned = 4 * dts_len + 4 + 2 * ns_len + 1 + sub_len;
     let done = std::cell::Cell::new(0usize);
-    let bar = std::cell::RefCell::new(common::Progress::new(
+    let bar = std::cell::RefCell::new(common::legacy::Progress::new(
         "measurements",
         planned as f64,
         !quiet,

@@ -12,7 +12,7 @@
 
 mod common;
 
-use common::{Args, Series, fail, svg_plot};
+use common::legacy::{Args, Series, fail, svg_plot};
 use dpd_rbc::observe::{ChannelProfile, Schedule, ShearStressProfile, WallShearStress};
 use dpd_rbc::prelude::*;
 

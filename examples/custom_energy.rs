@@ -28,7 +28,7 @@ mod common;
 
 use std::sync::Arc;
 
-use common::{Args, Series, fail, svg_plot};
+use common::legacy::{Args, Series, fail, svg_plot};
 use dpd_rbc::math::{Real, Vector};
 use dpd_rbc::membrane::{
     DeflationProtocol, EnergyTerm, GradientCheckOptions, MembraneError, MembraneTerm,

@@ -9,7 +9,7 @@
 
 mod common;
 
-use common::{Args, Series, fail, svg_plot};
+use common::legacy::{Args, Series, fail, svg_plot};
 use dpd_rbc::observe::{RadialDistribution, Schedule, Thermodynamics};
 use dpd_rbc::prelude::*;
 

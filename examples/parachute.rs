@@ -21,7 +21,7 @@ mod common;
 use std::io::Write;
 use std::time::Instant;
 
-use common::{Args, Progress, fail};
+use common::legacy::{Args, Progress, fail};
 use dpd_rbc::cells::observe::ShapeClass;
 use dpd_rbc::observe::{CellShapeTracker, CellSides, Schedule, ShapeSample};
 use dpd_rbc::prelude::*;

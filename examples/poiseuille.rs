@@ -25,7 +25,7 @@
 
 mod common;
 
-use common::{Args, Progress, ProgressObserver, Series, fail, svg_plot};
+use common::legacy::{Args, Progress, ProgressObserver, Series, fail, svg_plot};
 use dpd_rbc::observe::{
     ChannelProfile, ParabolaFit, Schedule, ShearStressProfile, WallShearStress,
 };

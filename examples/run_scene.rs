@@ -18,7 +18,7 @@ mod common;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use common::{Progress, ProgressObserver};
+use common::legacy::{Progress, ProgressObserver};
 use dpd_rbc::output::{Format, OutputSpec, Writer};
 use dpd_rbc::scene::Scene;
 

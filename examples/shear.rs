@@ -28,7 +28,7 @@ mod common;
 use std::io::Write;
 use std::path::Path;
 
-use common::{Args, Progress, fail};
+use common::legacy::{Args, Progress, fail};
 use dpd_rbc::cells::rotation::{KellerSkalak2d, RotationSummary, RotationTracker};
 use dpd_rbc::observe::{CellRotation, ChannelProfile, RingShape, Schedule};
 use dpd_rbc::presets::ShearCell;

@@ -16,7 +16,7 @@
 
 mod common;
 
-use common::{Args, Series, fail, svg_plot};
+use common::legacy::{Args, Series, fail, svg_plot};
 use dpd_rbc::forces::ExternalForce;
 use dpd_rbc::observe::BlockAverage;
 use dpd_rbc::prelude::*;

@@ -22,7 +22,7 @@ mod common;
 
 use std::time::{Duration, Instant};
 
-use common::{Args, Series, fail, svg_plot};
+use common::legacy::{Args, Series, fail, svg_plot};
 use dpd_rbc::effects::Stage;
 use dpd_rbc::prelude::*;
 

@@ -1,103 +1,119 @@
-//! Small helpers shared by the examples: command-line flags, output folders, timing, a progress
-//! bar (also as an observer of a run).
+//! Plumbing shared by the examples: the flags most of them take (`--threads`, `--out`,
+//! `--json`, parsed by clap), typed value parsers that refuse what a builder would refuse but
+//! name the flag, a progress bar (indicatif), also as an observer of a run, and x-y charts
+//! written as SVG (plotters).
 #![allow(dead_code)]
 
-use std::collections::BTreeMap;
-use std::path::PathBuf;
-use std::str::FromStr;
+pub mod legacy;
 
-/// `--key value` and `--flag` arguments; unknown keys are reported.
-pub struct Args {
-    values: BTreeMap<String, Option<String>>,
-    used: std::cell::RefCell<Vec<String>>,
+use std::path::{Path, PathBuf};
+
+use clap::CommandFactory;
+use clap::error::ErrorKind;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressState, ProgressStyle};
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
+/// `--threads`, `--out`, `--json`: flattened into an example's flags with
+/// `#[command(flatten)]`; parse with [`parse`], which gives `--out` the example's default.
+#[derive(clap::Args, Debug, Clone)]
+pub struct Common {
+    /// Worker threads of the global pool, >= 1 [default: RAYON_NUM_THREADS, else one per core]
+    #[arg(long, value_name = "N", value_parser = threads)]
+    pub threads: Option<usize>,
+    /// Output folder (created)
+    // Not required: `parse` gives it the example's default.
+    #[arg(long, value_name = "DIR", required = false)]
+    pub out: PathBuf,
+    /// Print one JSON object on stdout instead of the summary (no progress display)
+    #[arg(long)]
+    pub json: bool,
 }
 
-impl Args {
-    /// Parses `std::env::args()`; `flags` lists the options that take no value.
-    pub fn parse(flags: &[&str]) -> Self {
-        let mut values = BTreeMap::new();
-        let mut it = std::env::args().skip(1).peekable();
-        while let Some(a) = it.next() {
-            let Some(key) = a.strip_prefix("--") else {
-                eprintln!("unexpected argument `{a}` (options start with --)");
-                std::process::exit(2);
-            };
-            if flags.contains(&key) {
-                values.insert(key.to_string(), None);
-            } else {
-                match it.next() {
-                    Some(v) => values.insert(key.to_string(), Some(v)),
-                    None => {
-                        eprintln!("option --{key} needs a value");
-                        std::process::exit(2);
-                    }
-                };
-            }
-        }
-        Self {
-            values,
-            used: Default::default(),
-        }
-    }
-
-    /// The value of `--key`, or `default`.
-    pub fn get<T: FromStr>(&self, key: &str, default: T) -> T {
-        self.used.borrow_mut().push(key.to_string());
-        match self.values.get(key) {
-            Some(Some(v)) => v.parse().unwrap_or_else(|_| {
-                eprintln!("option --{key}: cannot parse `{v}`");
-                std::process::exit(2);
-            }),
-            _ => default,
-        }
-    }
-
-    /// The value of `--key` if given.
-    pub fn maybe<T: FromStr>(&self, key: &str) -> Option<T> {
-        self.used.borrow_mut().push(key.to_string());
-        match self.values.get(key) {
-            Some(Some(v)) => Some(v.parse().unwrap_or_else(|_| {
-                eprintln!("option --{key}: cannot parse `{v}`");
-                std::process::exit(2);
-            })),
-            _ => None,
-        }
-    }
-
-    /// `true` if `--flag` was given.
-    pub fn flag(&self, key: &str) -> bool {
-        self.used.borrow_mut().push(key.to_string());
-        self.values.contains_key(key)
-    }
-
-    /// Exits with a message if an option was given that the example never asked for.
-    pub fn reject_unknown(&self) {
-        let used = self.used.borrow();
-        for k in self.values.keys() {
-            if !used.contains(k) {
-                eprintln!("unknown option --{k}");
-                std::process::exit(2);
-            }
-        }
-    }
-
-    /// Sizes the global thread pool from `--threads N`; without it rayon honours
-    /// `RAYON_NUM_THREADS` (default: one thread per core). Call before the first step.
+impl Common {
+    /// Sizes the global thread pool from `--threads`; call before the first step.
     pub fn apply_threads(&self) {
-        if let Some(threads) = self.maybe::<usize>("threads") {
-            dpd_rbc::parallel::set_thread_count(threads).unwrap_or_else(|e| fail(e));
-        }
+        apply_threads(self.threads);
     }
 
-    /// The output folder (`--out`, default `out/<name>`), created.
-    pub fn out_dir(&self, name: &str) -> PathBuf {
-        let dir: PathBuf = self.get("out", PathBuf::from("out").join(name));
-        std::fs::create_dir_all(&dir).unwrap_or_else(|e| {
-            eprintln!("cannot create {}: {e}", dir.display());
-            std::process::exit(1);
-        });
-        dir
+    /// The output folder, created.
+    pub fn out_dir(&self) -> PathBuf {
+        create_dir(&self.out)
     }
+}
+
+/// `--threads` alone, for the examples without `--out` and `--json`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct Threads {
+    /// Worker threads of the global pool, >= 1 [default: RAYON_NUM_THREADS, else one per core]
+    #[arg(long, value_name = "N", value_parser = threads)]
+    pub threads: Option<usize>,
+}
+
+impl Threads {
+    /// Sizes the global thread pool from `--threads`; call before the first step.
+    pub fn apply(&self) {
+        apply_threads(self.threads);
+    }
+}
+
+/// Parses the command line into `T` (which flattens [`Common`]), with `--out` defaulting to
+/// `default_out` (shown by `--help`); exits with clap's message (naming the flag) on a bad
+/// command line.
+pub fn parse<T: clap::Parser>(default_out: &'static str) -> T {
+    try_parse(default_out, std::env::args_os()).unwrap_or_else(|e| e.exit())
+}
+
+/// [`parse`] of an explicit argument list (the program name first).
+pub fn try_parse<T: clap::Parser, I: Into<std::ffi::OsString> + Clone>(
+    default_out: &'static str,
+    argv: impl IntoIterator<Item = I>,
+) -> clap::error::Result<T> {
+    let mut cmd = command::<T>().mut_arg("out", |a| a.default_value(default_out));
+    let mut matches = cmd.try_get_matches_from_mut(argv)?;
+    T::from_arg_matches_mut(&mut matches).map_err(|e| e.format(&mut cmd))
+}
+
+/// [`parse`] for the examples without [`Common`] (their own `--out` or none).
+pub fn parse_plain<T: clap::Parser>() -> T {
+    try_parse_plain(std::env::args_os()).unwrap_or_else(|e| e.exit())
+}
+
+/// [`parse_plain`] of an explicit argument list (the program name first).
+pub fn try_parse_plain<T: clap::Parser, I: Into<std::ffi::OsString> + Clone>(
+    argv: impl IntoIterator<Item = I>,
+) -> clap::error::Result<T> {
+    let mut cmd = command::<T>();
+    let mut matches = cmd.try_get_matches_from_mut(argv)?;
+    T::from_arg_matches_mut(&mut matches).map_err(|e| e.format(&mut cmd))
+}
+
+/// `T`'s command, with negative numbers taken as values (`--dt -0.01` reaches the value
+/// parser, which refuses it naming `--dt`, instead of being read as an unknown flag `-0`).
+fn command<T: CommandFactory>() -> clap::Command {
+    T::command().mut_args(|a| a.allow_negative_numbers(true))
+}
+
+/// Refuses a combination of flags that the value parsers cannot see alone (a run that cannot
+/// end, say), with clap's formatting and exit code 2.
+pub fn refuse<T: CommandFactory>(message: impl std::fmt::Display) -> ! {
+    T::command()
+        .error(ErrorKind::ArgumentConflict, message)
+        .exit()
+}
+
+/// Sizes the global thread pool; without `threads` rayon honours `RAYON_NUM_THREADS`.
+pub fn apply_threads(threads: Option<usize>) {
+    if let Some(n) = threads {
+        dpd_rbc::parallel::set_thread_count(n).unwrap_or_else(|e| fail(e));
+    }
+}
+
+/// Creates `dir` (and its parents) and returns it.
+pub fn create_dir(dir: &Path) -> PathBuf {
+    std::fs::create_dir_all(dir)
+        .unwrap_or_else(|e| fail(format!("cannot create {}: {e}", dir.display())));
+    dir.to_path_buf()
 }
 
 /// Prints an error and exits with status 1.
@@ -106,205 +122,170 @@ pub fn fail(e: impl std::fmt::Display) -> ! {
     std::process::exit(1);
 }
 
-/// One curve of a plot: legend name, points, drawn as a line (`true`) or as markers.
-pub struct Series<'a> {
-    pub name: &'a str,
-    pub points: &'a [(f64, f64)],
-    pub line: bool,
+// --- value parsers ---------------------------------------------------------------------------
+// Each mirrors the rule a builder applies to the parameter the flag sets (`require_positive`
+// and friends), so a bad value is refused at the command line, naming the flag, instead of
+// deep in a build naming an internal parameter.
+
+fn number(s: &str) -> Result<f64, String> {
+    let x: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a number"))?;
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err("must be finite".into())
+    }
 }
 
-/// Writes a simple SVG line/marker plot with axes and ticks.
-pub fn svg_plot(
-    path: &std::path::Path,
-    title: &str,
-    xlabel: &str,
-    ylabel: &str,
-    series: &[Series<'_>],
-) {
-    // The legend sits in its own column right of the axes, as wide as the longest name.
-    let legend = series
-        .iter()
-        .map(|s| s.name.chars().count())
-        .max()
-        .unwrap_or(0) as f64
-        * 6.8
-        + 30.0;
-    let (w, h, ml, mr, mt, mb) = (640.0 + legend, 420.0, 70.0, 20.0 + legend, 40.0, 55.0);
-    let all = series.iter().flat_map(|s| s.points.iter());
-    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-    for &(x, y) in all {
-        if x.is_finite() && y.is_finite() {
-            x0 = x0.min(x);
-            x1 = x1.max(x);
-            y0 = y0.min(y);
-            y1 = y1.max(y);
-        }
-    }
-    if x1 <= x0 {
-        x1 = x0 + 1.0;
-    }
-    if y1 <= y0 {
-        y1 = y0 + 1.0;
-    }
-    let pad = 0.05 * (y1 - y0);
-    let (y0, y1) = (y0 - pad, y1 + pad);
-    let sx = |x: f64| ml + (x - x0) / (x1 - x0) * (w - ml - mr);
-    let sy = |y: f64| h - mb - (y - y0) / (y1 - y0) * (h - mt - mb);
-    let colors = [
-        "#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f",
-        "#bcbd22", "#17becf", "#000000", "#aec7e8",
-    ];
-    let mut s = format!(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" font-family=\"sans-serif\" font-size=\"12\">\n\
-         <rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n\
-         <text x=\"{}\" y=\"22\" text-anchor=\"middle\" font-size=\"15\">{title}</text>\n\
-         <line x1=\"{ml}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"black\"/>\n\
-         <line x1=\"{ml}\" y1=\"{mt}\" x2=\"{ml}\" y2=\"{}\" stroke=\"black\"/>\n\
-         <text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{xlabel}</text>\n\
-         <text x=\"16\" y=\"{}\" text-anchor=\"middle\" transform=\"rotate(-90 16 {})\">{ylabel}</text>\n",
-        w / 2.0,
-        h - mb,
-        w - mr,
-        h - mb,
-        h - mb,
-        (ml + w - mr) / 2.0,
-        h - 12.0,
-        (mt + h - mb) / 2.0,
-        (mt + h - mb) / 2.0
-    );
-    for k in 0..=5 {
-        let fx = x0 + (x1 - x0) * k as f64 / 5.0;
-        let fy = y0 + (y1 - y0) * k as f64 / 5.0;
-        s += &format!(
-            "<line x1=\"{0}\" y1=\"{1}\" x2=\"{0}\" y2=\"{2}\" stroke=\"black\"/><text x=\"{0}\" y=\"{3}\" text-anchor=\"middle\">{4:.3}</text>\n",
-            sx(fx),
-            h - mb,
-            h - mb + 5.0,
-            h - mb + 18.0,
-            fx
-        );
-        s += &format!(
-            "<line x1=\"{0}\" y1=\"{1}\" x2=\"{2}\" y2=\"{1}\" stroke=\"black\"/><text x=\"{3}\" y=\"{4}\" text-anchor=\"end\">{5:.3}</text>\n",
-            ml - 5.0,
-            sy(fy),
-            ml,
-            ml - 8.0,
-            sy(fy) + 4.0,
-            fy
-        );
-    }
-    for (k, ser) in series.iter().enumerate() {
-        let c = colors[k % colors.len()];
-        if ser.line {
-            let pts: Vec<String> = ser
-                .points
-                .iter()
-                .filter(|p| p.0.is_finite() && p.1.is_finite())
-                .map(|&(x, y)| format!("{:.2},{:.2}", sx(x), sy(y)))
-                .collect();
-            s += &format!(
-                "<polyline fill=\"none\" stroke=\"{c}\" stroke-width=\"1.8\" points=\"{}\"/>\n",
-                pts.join(" ")
-            );
-        } else {
-            for &(x, y) in ser
-                .points
-                .iter()
-                .filter(|p| p.0.is_finite() && p.1.is_finite())
-            {
-                s += &format!(
-                    "<circle cx=\"{:.2}\" cy=\"{:.2}\" r=\"3\" fill=\"{c}\"/>\n",
-                    sx(x),
-                    sy(y)
-                );
-            }
-        }
-        s += &format!(
-            "<rect x=\"{}\" y=\"{}\" width=\"12\" height=\"4\" fill=\"{c}\"/><text x=\"{}\" y=\"{}\">{}</text>\n",
-            w - mr + 15.0,
-            mt + 8.0 + 16.0 * k as f64,
-            w - mr + 33.0,
-            mt + 13.0 + 16.0 * k as f64,
-            ser.name
-        );
-    }
-    s += "</svg>\n";
-    std::fs::write(path, s)
-        .unwrap_or_else(|e| fail(format!("cannot write {}: {e}", path.display())));
+/// A finite number.
+pub fn finite(s: &str) -> Result<f64, String> {
+    number(s)
 }
 
-/// A progress bar on stderr (rate and time left), redrawn at most twice a second; silent when
-/// `enabled` is false (`--json`, `--quiet`).
-pub struct Progress {
-    total: f64,
-    label: String,
-    enabled: bool,
-    start: std::time::Instant,
-    last: std::time::Instant,
+/// A finite number > 0 (a time step, a density, a length, a modulus).
+pub fn positive(s: &str) -> Result<f64, String> {
+    let x = number(s)?;
+    if x > 0.0 {
+        Ok(x)
+    } else {
+        Err("must be > 0".into())
+    }
 }
 
-impl Progress {
-    /// A bar for `total` units of work (steps, um of travel, strains).
+/// A finite number >= 0 (a friction `gamma`, `kT`).
+pub fn non_negative(s: &str) -> Result<f64, String> {
+    let x = number(s)?;
+    if x >= 0.0 {
+        Ok(x)
+    } else {
+        Err("must be >= 0".into())
+    }
+}
+
+/// A finite number in `[0, 1]` (the predictor weight `lambda`).
+pub fn unit_interval(s: &str) -> Result<f64, String> {
+    let x = number(s)?;
+    if (0.0..=1.0).contains(&x) {
+        Ok(x)
+    } else {
+        Err("must lie in [0, 1]".into())
+    }
+}
+
+/// A thread count >= 1.
+pub fn threads(s: &str) -> Result<usize, String> {
+    count(s, 1)
+}
+
+/// An integer >= `min`.
+pub fn count(s: &str, min: usize) -> Result<usize, String> {
+    let n: usize = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a whole number >= {min}"))?;
+    if n >= min {
+        Ok(n)
+    } else {
+        Err(format!("must be >= {min}"))
+    }
+}
+
+/// A step count >= 1.
+pub fn steps(s: &str) -> Result<u64, String> {
+    let n: u64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a whole number >= 1"))?;
+    if n >= 1 {
+        Ok(n)
+    } else {
+        Err("must be >= 1".into())
+    }
+}
+
+// --- progress --------------------------------------------------------------------------------
+
+/// Positions of the bar per unit of work: fractional units (um of travel, strains) are counted
+/// in thousandths.
+const SCALE: f64 = 1000.0;
+
+/// A progress bar on stderr (indicatif) for `total` units of work (steps, um of travel,
+/// strains): units done, rate per second and time left. Hidden when `enabled` is false
+/// (`--json`, `--quiet`) and when stderr is not a terminal.
+pub struct Bar {
+    bar: ProgressBar,
+}
+
+impl Bar {
+    /// A bar labelled `label` for `total` units.
     pub fn new(label: &str, total: f64, enabled: bool) -> Self {
-        let now = std::time::Instant::now();
-        Self {
-            total,
-            label: label.to_string(),
-            enabled,
-            start: now,
-            last: now - std::time::Duration::from_secs(1),
-        }
+        let bar = ProgressBar::with_draw_target(
+            Some((total.max(0.0) * SCALE).round() as u64),
+            if enabled {
+                ProgressDrawTarget::stderr()
+            } else {
+                ProgressDrawTarget::hidden()
+            },
+        );
+        let style = ProgressStyle::with_template(
+            "{prefix} [{bar:30}] {percent:>3} %  {done} / {todo}  {rate} / s  {eta} left",
+        )
+        .unwrap_or_else(|e| fail(e))
+        .progress_chars("#>.")
+        .with_key("done", |s: &ProgressState, w: &mut dyn std::fmt::Write| {
+            let _ = write!(w, "{}", units(s.pos()));
+        })
+        .with_key("todo", |s: &ProgressState, w: &mut dyn std::fmt::Write| {
+            let _ = write!(w, "{}", units(s.len().unwrap_or(0)));
+        })
+        .with_key("rate", |s: &ProgressState, w: &mut dyn std::fmt::Write| {
+            let _ = write!(w, "{:.3}", s.per_sec() / SCALE);
+        });
+        bar.set_style(style);
+        bar.set_prefix(label.to_string());
+        Self { bar }
     }
 
     /// Shows that `done` units are finished.
-    pub fn update(&mut self, done: f64) {
-        if !self.enabled || self.last.elapsed().as_secs_f64() < 0.5 {
-            return;
-        }
-        self.last = std::time::Instant::now();
-        let frac = (done / self.total).clamp(0.0, 1.0);
-        let elapsed = self.start.elapsed().as_secs_f64();
-        let rate = done / elapsed.max(1e-9);
-        let left = if frac > 0.0 {
-            elapsed * (1.0 - frac) / frac
-        } else {
-            f64::NAN
-        };
-        let width = 30;
-        let filled = (frac * width as f64) as usize;
-        eprint!(
-            "\r{} [{}{}] {:3.0} %  {:.3} / s  {:.0} s left   ",
-            self.label,
-            "#".repeat(filled),
-            ".".repeat(width - filled),
-            100.0 * frac,
-            rate,
-            left
-        );
+    pub fn set(&self, done: f64) {
+        self.bar
+            .set_position((done.max(0.0) * SCALE).round() as u64);
     }
 
-    /// Ends the bar with a newline.
-    pub fn finish(&mut self) {
-        if self.enabled {
-            self.last = std::time::Instant::now() - std::time::Duration::from_secs(1);
-            self.update(self.total);
-            eprintln!();
-        }
+    /// Prints a line on stderr above the bar (whether or not the bar is drawn).
+    pub fn println(&self, line: impl std::fmt::Display) {
+        self.bar.suspend(|| eprintln!("{line}"));
+    }
+
+    /// Ends the bar, left on screen at its last position.
+    pub fn finish(&self) {
+        self.bar.abandon();
     }
 }
 
-/// A [`Progress`] bar as an observer of a run: shows the steps done since `start` every
-/// `every` steps (`every` at least 1).
+/// Units done as text: whole units without decimals, fractional ones with one.
+fn units(pos: u64) -> String {
+    if pos % SCALE as u64 == 0 {
+        format!("{}", pos / SCALE as u64)
+    } else {
+        format!("{:.1}", pos as f64 / SCALE)
+    }
+}
+
+/// A [`Bar`] as an observer of a run: shows the steps done since step `start`, updated every
+/// `every` steps (at least 1).
 pub struct ProgressObserver {
     /// The bar (call `finish` on it after the run).
-    pub bar: Progress,
+    pub bar: Bar,
     start: u64,
     every: u64,
 }
 
 impl ProgressObserver {
-    /// A bar over the steps after step `start`, redrawn at most every `every` steps.
-    pub fn new(bar: Progress, start: u64, every: u64) -> Self {
+    /// A bar over the steps after step `start`, updated every `every` steps.
+    pub fn new(bar: Bar, start: u64, every: u64) -> Self {
         Self {
             bar,
             start,
@@ -328,11 +309,164 @@ impl dpd_rbc::observe::Observer for ProgressObserver {
 
     fn observe(&mut self, sim: &dpd_rbc::Simulation) -> dpd_rbc::Result<()> {
         self.bar
-            .update(sim.step_count().saturating_sub(self.start + 1) as f64);
+            .set(sim.step_count().saturating_sub(self.start + 1) as f64);
         Ok(())
     }
 
     fn as_any(&self) -> &dyn std::any::Any {
         self
     }
+}
+
+// --- figures ---------------------------------------------------------------------------------
+
+/// One curve of a chart: legend name, points, drawn as a line (`true`) or as markers.
+pub struct Series<'a> {
+    pub name: &'a str,
+    pub points: &'a [(f64, f64)],
+    pub line: bool,
+}
+
+/// The colours of the curves, in order (matplotlib's "tab10" and two more).
+pub const COLORS: [RGBColor; 12] = [
+    RGBColor(0x1f, 0x77, 0xb4),
+    RGBColor(0xd6, 0x27, 0x28),
+    RGBColor(0x2c, 0xa0, 0x2c),
+    RGBColor(0xff, 0x7f, 0x0e),
+    RGBColor(0x94, 0x67, 0xbd),
+    RGBColor(0x8c, 0x56, 0x4b),
+    RGBColor(0xe3, 0x77, 0xc2),
+    RGBColor(0x7f, 0x7f, 0x7f),
+    RGBColor(0xbc, 0xbd, 0x22),
+    RGBColor(0x17, 0xbe, 0xcf),
+    RGBColor(0x00, 0x00, 0x00),
+    RGBColor(0xae, 0xc7, 0xe8),
+];
+
+/// A sans-serif text style of `size` (plotters' points), anchored at its `h`, `v` side.
+pub fn text_style(size: f64, h: HPos, v: VPos) -> TextStyle<'static> {
+    TextStyle::from(("sans-serif", size).into_font()).pos(Pos::new(h, v))
+}
+
+/// Writes `figure` into an SVG canvas of `size` pixels and saves it at `path`; exits with the
+/// path in the message if drawing or writing fails.
+pub fn write_svg(
+    path: &Path,
+    size: (u32, u32),
+    figure: impl FnOnce(
+        &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>,
+    ) -> Result<(), Box<dyn std::error::Error>>,
+) {
+    let mut text = String::new();
+    {
+        let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
+        let drawn = root
+            .fill(&WHITE)
+            .map_err(Into::into)
+            .and_then(|_| figure(&root))
+            .and_then(|_| root.present().map_err(Into::into));
+        if let Err(e) = drawn {
+            fail(format!("cannot draw {}: {e}", path.display()));
+        }
+    }
+    std::fs::write(path, text)
+        .unwrap_or_else(|e| fail(format!("cannot write {}: {e}", path.display())));
+}
+
+/// Decimals of the tick labels of an axis spanning `range`: plotters puts about ten ticks on
+/// an axis at steps of 1, 2 or 5 times a power of ten, so one decimal below the span's order
+/// of magnitude resolves every tick.
+fn decimals(range: f64) -> usize {
+    (1.0 - range.abs().log10().floor()).clamp(0.0, 12.0) as usize
+}
+
+/// A tick label with `decimals` decimals, without the sign of a rounded zero.
+fn tick(v: f64, decimals: usize) -> String {
+    let text = format!("{v:.decimals$}");
+    if text
+        .trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
+        text.trim_start_matches('-').to_string()
+    } else {
+        text
+    }
+}
+
+/// Writes an x-y chart (title, axis labels, one legend entry per curve in a column right of the
+/// axes) as SVG at `path`. Non-finite points are left out; the y range has 5 % room.
+pub fn chart(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[Series<'_>]) {
+    let finite = |p: &&(f64, f64)| p.0.is_finite() && p.1.is_finite();
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for &(x, y) in series.iter().flat_map(|s| s.points.iter()).filter(finite) {
+        x0 = x0.min(x);
+        x1 = x1.max(x);
+        y0 = y0.min(y);
+        y1 = y1.max(y);
+    }
+    if x1 < x0 {
+        (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
+    }
+    if x1 <= x0 {
+        x1 = x0 + 1.0;
+    }
+    if y1 <= y0 {
+        y1 = y0 + 1.0;
+    }
+    let pad = 0.05 * (y1 - y0);
+    let (y0, y1) = (y0 - pad, y1 + pad);
+    // The legend's column is as wide as the longest name (about 7 px a character).
+    let legend = series
+        .iter()
+        .map(|s| s.name.chars().count())
+        .max()
+        .unwrap_or(0) as u32
+        * 7
+        + 50;
+    write_svg(path, (660 + legend, 440), |root| {
+        let (plot, key) = root.split_horizontally(660);
+        let mut chart = ChartBuilder::on(&plot)
+            .caption(title, ("sans-serif", 20))
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x0..x1, y0..y1)?;
+        let (xd, yd) = (decimals(x1 - x0), decimals(y1 - y0));
+        chart
+            .configure_mesh()
+            .x_label_formatter(&|v| tick(*v, xd))
+            .y_label_formatter(&|v| tick(*v, yd))
+            .light_line_style(WHITE.mix(0.0))
+            .bold_line_style(BLACK.mix(0.08))
+            .x_desc(xlabel)
+            .y_desc(ylabel)
+            .label_style(("sans-serif", 15))
+            .axis_desc_style(("sans-serif", 16))
+            .draw()?;
+        for (k, s) in series.iter().enumerate() {
+            let color = COLORS[k % COLORS.len()];
+            let pts = s.points.iter().filter(finite).copied();
+            if s.line {
+                chart.draw_series(LineSeries::new(pts, color.stroke_width(2)))?;
+            } else {
+                chart.draw_series(pts.map(|p| Circle::new(p, 3, color.filled())))?;
+            }
+            let y = 45 + 18 * k as i32;
+            if s.line {
+                key.draw(&PathElement::new(
+                    vec![(8, y), (28, y)],
+                    color.stroke_width(3),
+                ))?;
+            } else {
+                key.draw(&Circle::new((18, y), 4, color.filled()))?;
+            }
+            key.draw(&Text::new(
+                s.name.to_string(),
+                (36, y - 7),
+                ("sans-serif", 15),
+            ))?;
+        }
+        Ok(())
+    });
 }
