@@ -12,27 +12,73 @@
 
 mod common;
 
-use common::legacy::{Args, Series, fail, svg_plot};
+use clap::Parser;
+use common::{Common, Series, chart, fail, finite, non_negative, positive, steps};
+use dpd_rbc::defaults;
 use dpd_rbc::observe::{ChannelProfile, Schedule, ShearStressProfile, WallShearStress};
 use dpd_rbc::prelude::*;
 
+/// Plane Couette flow of the paper's plasma between walls moving at -U and +U: the profile's
+/// slope against the no-slip 2 U / H, the apparent slip and the viscosity.
+#[derive(Parser, Debug)]
+#[command(name = "couette")]
+struct Args {
+    /// Fluid height H between the walls (r_c)
+    #[arg(long, value_name = "H", default_value_t = 10.0, value_parser = positive)]
+    height: f64,
+    /// Channel length L, periodic (r_c)
+    #[arg(long, value_name = "L", default_value_t = 20.0, value_parser = positive)]
+    length: f64,
+    /// Wall speed U: the lower wall moves at -U, the upper at +U (r_c / t_DPD)
+    #[arg(long, value_name = "U", default_value_t = 1.0, value_parser = finite)]
+    wall_speed: f64,
+    /// Number density of fluid and walls (r_c^-2)
+    #[arg(long, value_name = "RHO", default_value_t = defaults::PLASMA_DENSITY, value_parser = positive)]
+    density: f64,
+    /// Conservative repulsion a (kT / r_c)
+    #[arg(long, value_name = "A", default_value_t = defaults::REPULSION_A, value_parser = finite)]
+    a: f64,
+    /// Dissipation gamma (kT t_DPD / r_c^2)
+    #[arg(long, value_name = "G", default_value_t = defaults::PLASMA_GAMMA, value_parser = non_negative)]
+    gamma: f64,
+    /// Wall thickness (r_c)
+    #[arg(long, value_name = "T", default_value_t = defaults::WALL_THICKNESS, value_parser = positive)]
+    thickness: f64,
+    /// Time step (t_DPD)
+    #[arg(long, value_name = "DT", default_value_t = defaults::DT, value_parser = positive)]
+    dt: f64,
+    /// Steps before sampling
+    #[arg(long, value_name = "STEPS", default_value_t = 3000)]
+    equilibrate: u64,
+    /// Sampled steps, >= 1
+    #[arg(long, value_name = "STEPS", default_value_t = 6000, value_parser = steps)]
+    steps: u64,
+    /// Random seed
+    #[arg(long, value_name = "S", default_value_t = 1)]
+    seed: u64,
+    #[command(flatten)]
+    common: Common,
+}
+
 fn main() {
-    let args = Args::parse(&["json"]);
-    args.apply_threads();
-    let height: f64 = args.get("height", 10.0);
-    let length: f64 = args.get("length", 20.0);
-    let u: f64 = args.get("wall-speed", 1.0);
-    let density: f64 = args.get("density", 6.0);
-    let a: f64 = args.get("a", 25.0);
-    let gamma: f64 = args.get("gamma", 45.0);
-    let thickness: f64 = args.get("thickness", 1.0);
-    let dt: f64 = args.get("dt", 0.01);
-    let equilibrate: u64 = args.get("equilibrate", 3000);
-    let steps: u64 = args.get("steps", 6000);
-    let seed: u64 = args.get("seed", 1);
-    let json = args.flag("json");
-    let out = args.out_dir("couette");
-    args.reject_unknown();
+    let args: Args = common::parse("out/couette");
+    args.common.apply_threads();
+    let Args {
+        height,
+        length,
+        wall_speed: u,
+        density,
+        a,
+        gamma,
+        thickness,
+        dt,
+        equilibrate,
+        steps,
+        seed,
+        ..
+    } = args;
+    let json = args.common.json;
+    let out = args.common.out_dir();
 
     let mut species = SpeciesTable::new();
     let fluid = species.add(Species::new("plasma"));
@@ -106,7 +152,7 @@ fn main() {
         .iter()
         .map(|&y| (y, -u + no_slip * (y - y0)))
         .collect();
-    svg_plot(
+    chart(
         &out.join("profile.svg"),
         &format!("Couette flow, H = {height}, walls at -{u} and +{u}"),
         "y (r_c)",

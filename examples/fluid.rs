@@ -5,31 +5,77 @@
 //!     [--gamma G] [--kt KT] [--dt DT] [--lambda L] [--equilibrate STEPS] [--steps STEPS]
 //!     [--seed S] [--threads N] [--out DIR] [--json]
 //! ```
-//! Writes `rdf.csv` and `rdf.svg` under DIR (default `out/fluid/`).
+//! Writes `rdf.csv` and `rdf.svg` under DIR (default `out/fluid/`). `--help` lists the flags
+//! with their units and defaults.
 
 mod common;
 
-use common::legacy::{Args, Series, fail, svg_plot};
+use clap::Parser;
+use common::{Common, Series, chart, fail, finite, non_negative, positive, steps, unit_interval};
+use dpd_rbc::defaults;
 use dpd_rbc::observe::{RadialDistribution, Schedule, Thermodynamics};
 use dpd_rbc::prelude::*;
 
+/// A periodic 2-D DPD fluid: temperature, pressure, g(r), momentum drift and throughput.
+#[derive(Parser, Debug)]
+#[command(name = "fluid")]
+struct Args {
+    /// Box width (r_c)
+    #[arg(long, value_name = "W", default_value_t = 20.0, value_parser = positive)]
+    width: f64,
+    /// Box height (r_c)
+    #[arg(long, value_name = "H", default_value_t = 20.0, value_parser = positive)]
+    height: f64,
+    /// Number density (r_c^-2)
+    #[arg(long, value_name = "RHO", default_value_t = defaults::PLASMA_DENSITY, value_parser = positive)]
+    density: f64,
+    /// Conservative repulsion a (kT / r_c)
+    #[arg(long, value_name = "A", default_value_t = defaults::REPULSION_A, value_parser = finite)]
+    a: f64,
+    /// Dissipation gamma (kT t_DPD / r_c^2)
+    #[arg(long, value_name = "G", default_value_t = defaults::PLASMA_GAMMA, value_parser = non_negative)]
+    gamma: f64,
+    /// Thermostat temperature kT (the unit of energy)
+    #[arg(long, value_name = "KT", default_value_t = defaults::KT, value_parser = non_negative)]
+    kt: f64,
+    /// Time step (t_DPD)
+    #[arg(long, value_name = "DT", default_value_t = defaults::DT, value_parser = positive)]
+    dt: f64,
+    /// Groot-Warren predictor weight lambda, in [0, 1] (1/2: plain velocity-Verlet)
+    #[arg(long, value_name = "L", default_value_t = defaults::LAMBDA, value_parser = unit_interval)]
+    lambda: f64,
+    /// Steps before sampling
+    #[arg(long, value_name = "STEPS", default_value_t = 1000)]
+    equilibrate: u64,
+    /// Sampled steps, >= 1
+    #[arg(long, value_name = "STEPS", default_value_t = 5000, value_parser = steps)]
+    steps: u64,
+    /// Random seed
+    #[arg(long, value_name = "S", default_value_t = 1)]
+    seed: u64,
+    #[command(flatten)]
+    common: Common,
+}
+
 fn main() {
-    let args = Args::parse(&["json"]);
-    let width: f64 = args.get("width", 20.0);
-    let height: f64 = args.get("height", 20.0);
-    let density: f64 = args.get("density", 6.0);
-    let a: f64 = args.get("a", 25.0);
-    let gamma: f64 = args.get("gamma", 45.0);
-    let kt: f64 = args.get("kt", 1.0);
-    let dt: f64 = args.get("dt", 0.01);
-    let lambda: f64 = args.get("lambda", 0.5);
-    let equilibrate: u64 = args.get("equilibrate", 1000);
-    let steps: u64 = args.get("steps", 5000);
-    let seed: u64 = args.get("seed", 1);
-    let json = args.flag("json");
-    args.apply_threads();
-    let out = args.out_dir("fluid");
-    args.reject_unknown();
+    let args: Args = common::parse("out/fluid");
+    let Args {
+        width,
+        height,
+        density,
+        a,
+        gamma,
+        kt,
+        dt,
+        lambda,
+        equilibrate,
+        steps,
+        seed,
+        ..
+    } = args;
+    let json = args.common.json;
+    args.common.apply_threads();
+    let out = args.common.out_dir();
 
     let mut species = SpeciesTable::new();
     let fluid = species.add(Species::new("fluid"));
@@ -81,7 +127,7 @@ fn main() {
         text += &format!("{r},{v}\n");
     }
     std::fs::write(&csv, text).unwrap_or_else(|e| fail(e));
-    svg_plot(
+    chart(
         &out.join("rdf.svg"),
         &format!("g(r), 2-D DPD fluid, density {density}, a = {a}, gamma = {gamma}"),
         "r / r_c",

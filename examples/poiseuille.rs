@@ -25,44 +25,118 @@
 
 mod common;
 
-use common::legacy::{Args, Progress, ProgressObserver, Series, fail, svg_plot};
+use clap::Parser;
+use common::{
+    Bar, Common, ProgressObserver, Series, chart, fail, finite, non_negative, positive, steps,
+};
+use dpd_rbc::defaults;
 use dpd_rbc::observe::{
     ChannelProfile, ParabolaFit, Schedule, ShearStressProfile, WallShearStress,
 };
 use dpd_rbc::prelude::*;
 
-fn main() {
-    let args = Args::parse(&["json", "reverse", "quiet", "adaptive-wall-force"]);
-    args.apply_threads();
-    let height: f64 = args.get("height", 10.0);
-    let length: f64 = args.get("length", 40.0);
-    let density: f64 = args.get("density", 6.0);
-    let a: f64 = args.get("a", 25.0);
-    let gamma: f64 = args.get("gamma", 45.0);
-    // Particle mass: the cytosol of `presets::ChannelCell` is `--gamma 225 --mass 5`.
-    let mass: f64 = args.get("mass", 1.0);
-    let thickness: f64 = args.get("thickness", 1.0);
-    // Number density of the frozen walls (default: the fluid's).
-    let wall_density: Option<f64> = args.maybe("wall-density");
-    let dt: f64 = args.get("dt", 0.01);
-    let equilibrate: u64 = args.get("equilibrate", 5000);
-    let steps: u64 = args.get("steps", 10000);
-    let seed: u64 = args.get("seed", 1);
-    let force: Option<f64> = args.maybe("force");
-    let mean_velocity: Option<f64> = args.maybe("mean-velocity");
-    let reverse = args.flag("reverse");
-    // The near-wall density remedy: learnt during the settling and equilibration, then fixed.
-    let adaptive = args.flag("adaptive-wall-force");
-    let json = args.flag("json");
-    let quiet = args.flag("quiet") || json;
-    let out = args.out_dir("poiseuille");
-    args.reject_unknown();
+/// Plane Poiseuille flow of the paper's plasma between frozen walls, or the wall-free
+/// reverse-Poiseuille flow (--reverse), with the viscosity from a parabola fit.
+#[derive(Parser, Debug)]
+#[command(name = "poiseuille")]
+struct Args {
+    /// Fluid height H (r_c); the box adds two walls of --thickness, or is 2 H high with
+    /// --reverse
+    #[arg(long, value_name = "H", default_value_t = 10.0, value_parser = positive)]
+    height: f64,
+    /// Channel length L, periodic (r_c); keep L <= 2 H with --reverse
+    #[arg(long, value_name = "L", default_value_t = 40.0, value_parser = positive)]
+    length: f64,
+    /// Number density of the fluid (r_c^-2)
+    #[arg(long, value_name = "RHO", default_value_t = defaults::PLASMA_DENSITY, value_parser = positive)]
+    density: f64,
+    /// Conservative repulsion a (kT / r_c)
+    #[arg(long, value_name = "A", default_value_t = defaults::REPULSION_A, value_parser = finite)]
+    a: f64,
+    /// Dissipation gamma (kT t_DPD / r_c^2)
+    #[arg(long, value_name = "G", default_value_t = defaults::PLASMA_GAMMA, value_parser = non_negative)]
+    gamma: f64,
+    /// Particle mass (the cytosol of presets::ChannelCell is --gamma 225 --mass 5)
+    #[arg(long, value_name = "M", default_value_t = 1.0, value_parser = positive)]
+    mass: f64,
+    /// Body force per unit mass F along x (r_c / t_DPD^2) [default: from --mean-velocity]
+    #[arg(long, value_name = "F", value_parser = finite, conflicts_with = "mean_velocity")]
+    force: Option<f64>,
+    /// Mean velocity U that chooses F = 12 eta U / (rho H^2) with the kinetic-theory eta
+    /// (r_c / t_DPD) [default: 1 without --force]
+    #[arg(long, value_name = "U", value_parser = finite)]
+    mean_velocity: Option<f64>,
+    /// Wall thickness (r_c)
+    #[arg(long, value_name = "T", default_value_t = defaults::WALL_THICKNESS, value_parser = positive,
+          conflicts_with = "reverse")]
+    thickness: f64,
+    /// Number density of the frozen walls (r_c^-2) [default: the fluid's]
+    #[arg(long, value_name = "RHO_W", value_parser = positive, conflicts_with = "reverse")]
+    wall_density: Option<f64>,
+    /// Near-wall density remedy: an adaptive wall force, learnt during the settling and
+    /// equilibration, then fixed
+    #[arg(long, conflicts_with = "reverse")]
+    adaptive_wall_force: bool,
+    /// Time step (t_DPD); the random start first settles 1000 steps at half of it
+    #[arg(long, value_name = "DT", default_value_t = defaults::DT, value_parser = positive)]
+    dt: f64,
+    /// Steps before sampling (after the settling)
+    #[arg(long, value_name = "STEPS", default_value_t = 5000)]
+    equilibrate: u64,
+    /// Sampled steps, >= 1
+    #[arg(long, value_name = "STEPS", default_value_t = 10000, value_parser = steps)]
+    steps: u64,
+    /// Random seed
+    #[arg(long, value_name = "S", default_value_t = 1)]
+    seed: u64,
+    /// Wall-free reverse-Poiseuille flow: +F in the lower half of a periodic 2 H box, -F in the
+    /// upper
+    #[arg(long)]
+    reverse: bool,
+    /// No progress display
+    #[arg(long)]
+    quiet: bool,
+    #[command(flatten)]
+    common: Common,
+}
 
-    let eta_kinetic = dpd_rbc::dpd::kinetic_viscosity_2d(1.0, gamma, density, 1.0);
-    let force = match (force, mean_velocity) {
-        (Some(_), Some(_)) => fail("give --force or --mean-velocity, not both"),
-        (Some(f), None) => f,
-        (None, u) => 12.0 * eta_kinetic * u.unwrap_or(1.0) / (density * height * height),
+fn main() {
+    let args: Args = common::parse("out/poiseuille");
+    args.common.apply_threads();
+    let Args {
+        height,
+        length,
+        density,
+        a,
+        gamma,
+        mass,
+        thickness,
+        wall_density,
+        dt,
+        equilibrate,
+        steps,
+        seed,
+        force,
+        mean_velocity,
+        reverse,
+        adaptive_wall_force: adaptive,
+        ..
+    } = args;
+    let json = args.common.json;
+    let quiet = args.quiet || json;
+    if force.is_none() && gamma == 0.0 {
+        common::refuse::<Args>(
+            "--gamma 0 needs --force: the kinetic-theory viscosity that turns --mean-velocity \
+             into a force is infinite at gamma = 0",
+        );
+    }
+    let out = args.common.out_dir();
+
+    let eta_kinetic =
+        dpd_rbc::dpd::kinetic_viscosity_2d(defaults::KT, gamma, density, defaults::CUTOFF);
+    let force = match force {
+        Some(f) => f,
+        None => 12.0 * eta_kinetic * mean_velocity.unwrap_or(1.0) / (density * height * height),
     };
 
     let mut species = SpeciesTable::new();
@@ -128,7 +202,7 @@ fn main() {
         .with_schedule(every(5));
     let mut wall_stress = WallShearStress::new().with_schedule(every(1));
     let mut progress = ProgressObserver::new(
-        Progress::new("steps", steps as f64, !quiet),
+        Bar::new("steps", steps as f64, !quiet),
         sim.step_count(),
         100,
     );
@@ -208,7 +282,7 @@ fn main() {
             })
         })
         .collect();
-    svg_plot(
+    chart(
         &out.join("profile.svg"),
         &format!(
             "{} flow, H = {height}, density {density}, gamma = {gamma}, F = {force:.4}",
@@ -236,7 +310,7 @@ fn main() {
 
     let densities: Vec<(f64, f64)> = bins.iter().map(|b| (b.y, b.density)).collect();
     let bulk: Vec<(f64, f64)> = vec![(y0, density), (y1, density)];
-    svg_plot(
+    chart(
         &out.join("density.svg"),
         &format!(
             "density across the channel ({})",

@@ -192,6 +192,13 @@ pub fn count(s: &str, min: usize) -> Result<usize, String> {
     }
 }
 
+/// A whole number >= 0 (a step count where 0 makes sense).
+pub fn whole(s: &str) -> Result<u64, String> {
+    s.trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a whole number >= 0"))
+}
+
 /// A step count >= 1.
 pub fn steps(s: &str) -> Result<u64, String> {
     let n: u64 = s
@@ -267,7 +274,7 @@ impl Bar {
 
 /// Units done as text: whole units without decimals, fractional ones with one.
 fn units(pos: u64) -> String {
-    if pos % SCALE as u64 == 0 {
+    if pos.is_multiple_of(SCALE as u64) {
         format!("{}", pos / SCALE as u64)
     } else {
         format!("{:.1}", pos as f64 / SCALE)
