@@ -21,22 +21,68 @@ mod common;
 use std::io::Write;
 use std::time::Instant;
 
-use common::legacy::{Args, Progress, fail};
+use clap::Parser;
+use common::{Bar, Common, fail, finite, non_negative, positive, text_style};
 use dpd_rbc::cells::observe::ShapeClass;
 use dpd_rbc::observe::{CellShapeTracker, CellSides, Schedule, ShapeSample};
 use dpd_rbc::prelude::*;
 use dpd_rbc::presets::ChannelCell;
+use plotters::element::DashedPathElement;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, VPos};
+
+/// The paper's parachute (Figures 3 and 4): a red cell in a developed flow in the 10 um
+/// channel, centred or off the centerline. Lengths in um (r_c = 1 um), velocities in mm/s
+/// (t_DPD = 1 ms).
+#[derive(Parser, Debug)]
+#[command(name = "parachute")]
+struct Args {
+    /// Start of the cell's centroid off the centerline (um)
+    #[arg(long, value_name = "DY", default_value_t = ChannelCell::default().offset, value_parser = finite)]
+    offset: f64,
+    /// Mean velocity of the developed flow, > 0 (mm/s)
+    #[arg(long, value_name = "U", default_value_t = ChannelCell::default().mean_velocity, value_parser = positive)]
+    mean_velocity: f64,
+    /// Travel of the cell's centroid at which the run ends, > 0 (um) [default: 40, or 120 with
+    /// a non-zero --offset]
+    #[arg(long, value_name = "X", value_parser = positive)]
+    travel: Option<f64>,
+    /// Viscosity ratio cytosol / plasma
+    #[arg(long, value_name = "R", default_value_t = ChannelCell::default().viscosity_ratio, value_parser = positive)]
+    viscosity_ratio: f64,
+    /// Least distance between the cell and a wall when it must be tilted to fit (um)
+    #[arg(long, value_name = "C", default_value_t = 0.3, value_parser = non_negative)]
+    clearance: f64,
+    /// Travel between membrane snapshots (um)
+    #[arg(long, value_name = "X", default_value_t = 5.0, value_parser = positive)]
+    snapshot_every: f64,
+    /// Fixed membrane sub-steps per step, >= 1 [default: automatic, from the membrane's
+    /// stiffness]
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    substeps: Option<u32>,
+    /// Time step (ms = t_DPD)
+    #[arg(long, value_name = "DT", default_value_t = ChannelCell::default().dt, value_parser = positive)]
+    dt: f64,
+    /// Random seed
+    #[arg(long, value_name = "S", default_value_t = ChannelCell::default().seed)]
+    seed: u64,
+    /// No progress display or snapshot lines
+    #[arg(long)]
+    quiet: bool,
+    #[command(flatten)]
+    common: Common,
+}
 
 fn main() {
-    let args = Args::parse(&["json", "quiet"]);
+    let args: Args = common::parse("out/parachute");
     let defaults = ChannelCell::default();
     let scene = ChannelCell {
-        offset: args.get("offset", 0.0),
-        mean_velocity: args.get("mean-velocity", 1.0),
-        viscosity_ratio: args.get("viscosity-ratio", defaults.viscosity_ratio),
-        dt: args.get("dt", defaults.dt),
-        seed: args.get("seed", defaults.seed),
-        substeps: match args.maybe::<u32>("substeps") {
+        offset: args.offset,
+        mean_velocity: args.mean_velocity,
+        viscosity_ratio: args.viscosity_ratio,
+        dt: args.dt,
+        seed: args.seed,
+        substeps: match args.substeps {
             Some(n) => dpd_rbc::cells::Substeps::Fixed(n),
             None => defaults.substeps,
         },
@@ -45,14 +91,15 @@ fn main() {
     // 40 um for the centred cell (the paper's Figure 3 develops within 30 um); an off-centre
     // start first migrates back, and becomes a parachute only at ~100 um (docs/validation.md),
     // so its default is 120 um.
-    let travel_target: f64 = args.get("travel", if scene.offset == 0.0 { 40.0 } else { 120.0 });
-    let args_clearance: f64 = args.get("clearance", 0.3);
-    let snapshot_every: f64 = args.get("snapshot-every", 5.0);
-    let json = args.flag("json");
-    let quiet = args.flag("quiet") || json;
-    args.apply_threads();
-    let out = args.out_dir("parachute");
-    args.reject_unknown();
+    let travel_target = args
+        .travel
+        .unwrap_or(if scene.offset == 0.0 { 40.0 } else { 120.0 });
+    let args_clearance = args.clearance;
+    let snapshot_every = args.snapshot_every;
+    let json = args.common.json;
+    let quiet = args.quiet || json;
+    args.common.apply_threads();
+    let out = args.common.out_dir();
 
     let wall_clock = Instant::now();
     let shape = scene.cell_shape().unwrap_or_else(|e| fail(e));
@@ -83,7 +130,7 @@ fn main() {
     let mut travel = 0.0;
     let max_steps = (travel_target / scene.mean_velocity.max(1e-3) / scene.dt * 4.0) as u64 + 1000;
     let mut steps = 0u64;
-    let mut progress = Progress::new("travel (um)", travel_target, !quiet);
+    let progress = Bar::new("travel (um)", travel_target, !quiet);
     let setup_seconds = wall_clock.elapsed().as_secs_f64();
     while travel < travel_target && steps < max_steps {
         sim.run_with(steps_per_check, &mut [&mut shapes])
@@ -98,16 +145,16 @@ fn main() {
             next_snapshot += snapshot_every;
             if !quiet {
                 let snap = &shapes.last(0).unwrap_or_else(|| fail("no sample")).snapshot;
-                eprintln!(
-                    "\r\x1b[2Ktravel {travel:5.1} um  t = {:6.2} ms  y = {:5.2}  shape {:9}  rear concavity {:.2}",
+                progress.println(format!(
+                    "travel {travel:5.1} um  t = {:6.2} ms  y = {:5.2}  shape {:9}  rear concavity {:.2}",
                     sim.time(),
                     snap.centroid.y,
                     snap.shape.name(),
                     snap.rear_concavity
-                );
+                ));
             }
         }
-        progress.update(travel);
+        progress.set(travel);
     }
     progress.finish();
     let travel_seconds = wall_clock.elapsed().as_secs_f64() - setup_seconds;
@@ -254,40 +301,54 @@ fn write_svg(
     snaps: &[(f64, std::path::PathBuf, Vec<Vector>)],
     scene: &ChannelCell,
 ) {
-    let scale = 12.0;
+    let scale = 12.0; // px per um
     let gap = 11.0; // um between drawn shapes
-    let width = (snaps.len() as f64 * gap + 4.0) * scale;
+    let title = format!(
+        "RBC in a {} um channel, U = {} mm/s, offset {} um: shape at each travel (flow to the right)",
+        scene.height, scene.mean_velocity, scene.offset
+    );
+    // Wide enough for the title too (about 8 px a character).
+    let width = ((snaps.len() as f64 * gap + 4.0) * scale).max(8.0 * title.len() as f64 + 20.0);
     let h = scene.height;
     let t = scene.wall_thickness;
     let height_px = (h + 2.0) * scale + 60.0;
-    let y_px = |y: f64| 30.0 + (h + t - y + 1.0) * scale;
-    let mut s = format!(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{width}\" height=\"{height_px}\" font-family=\"sans-serif\" font-size=\"11\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n<text x=\"10\" y=\"16\" font-size=\"13\">RBC in a {h} um channel, U = {} mm/s, offset {} um: shape at each travel (flow to the right)</text>\n",
-        scene.mean_velocity, scene.offset
-    );
-    for y in [t, t + h] {
-        s += &format!(
-            "<line x1=\"0\" y1=\"{0}\" x2=\"{width}\" y2=\"{0}\" stroke=\"black\" stroke-width=\"2\"/>\n",
-            y_px(y)
-        );
-    }
-    s += &format!(
-        "<line x1=\"0\" y1=\"{0}\" x2=\"{width}\" y2=\"{0}\" stroke=\"gray\" stroke-dasharray=\"4 4\"/>\n",
-        y_px(t + 0.5 * h)
-    );
-    for (k, (travel, _, beads)) in snaps.iter().enumerate() {
-        let cx = beads.iter().map(|b| b.x).sum::<f64>() / beads.len() as f64;
-        let ox = (2.0 + gap * (k as f64 + 0.5)) * scale;
-        let pts: Vec<String> = beads
-            .iter()
-            .map(|b| format!("{:.1},{:.1}", ox + (b.x - cx) * scale, y_px(b.y)))
-            .collect();
-        s += &format!(
-            "<polygon points=\"{}\" fill=\"#d62728\" fill-opacity=\"0.35\" stroke=\"#8b0000\" stroke-width=\"1.5\"/>\n<text x=\"{ox}\" y=\"{}\" text-anchor=\"middle\">{travel:.0} um</text>\n",
-            pts.join(" "),
-            height_px - 12.0
-        );
-    }
-    s += "</svg>\n";
-    std::fs::write(path, s).unwrap_or_else(|e| fail(e));
+    let y_px = |y: f64| (30.0 + (h + t - y + 1.0) * scale).round() as i32;
+    let size = (width.ceil() as u32, height_px.ceil() as u32);
+    let w = size.0 as i32;
+    let fill = RGBColor(0xd6, 0x27, 0x28).mix(0.35).filled();
+    let stroke = RGBColor(0x8b, 0x00, 0x00).stroke_width(2);
+    common::write_svg(path, size, |root| {
+        root.draw(&Text::new(title, (10, 6), ("sans-serif", 16)))?;
+        for y in [t, t + h] {
+            root.draw(&PathElement::new(
+                vec![(0, y_px(y)), (w, y_px(y))],
+                BLACK.stroke_width(2),
+            ))?;
+        }
+        root.draw(&DashedPathElement::new(
+            vec![(0, y_px(t + 0.5 * h)), (w, y_px(t + 0.5 * h))],
+            4,
+            4,
+            RGBColor(0x80, 0x80, 0x80),
+        ))?;
+        let label = text_style(14.0, HPos::Center, VPos::Bottom);
+        for (k, (travel, _, beads)) in snaps.iter().enumerate() {
+            let cx = beads.iter().map(|b| b.x).sum::<f64>() / beads.len() as f64;
+            let ox = (2.0 + gap * (k as f64 + 0.5)) * scale;
+            let ring: Vec<(i32, i32)> = beads
+                .iter()
+                .map(|b| ((ox + (b.x - cx) * scale).round() as i32, y_px(b.y)))
+                .collect();
+            root.draw(&Polygon::new(ring.clone(), fill))?;
+            let mut outline = ring.clone();
+            outline.push(ring[0]);
+            root.draw(&PathElement::new(outline, stroke))?;
+            root.draw(&Text::new(
+                format!("{travel:.0} um"),
+                (ox.round() as i32, (height_px - 8.0) as i32),
+                label.clone(),
+            ))?;
+        }
+        Ok(())
+    });
 }

@@ -19,19 +19,106 @@
 //! `sweep.csv` and a phase diagram `phase_diagram.svg`.
 //!
 //! `--spring-stiffness KS` sets the bond modulus `k_s` of eq. 2 (in kT; default the paper's 1000;
-//! must be finite and > 0, else the scene refuses it with `membrane.k_spring` in the error): a
-//! stiffer ring holds its reduced area better at high shear (docs/validation.md, "Stiffer
-//! ring"). The membrane sub-steps adapt to the stiffer springs.
+//! must be finite and > 0): a stiffer ring holds its reduced area better at high shear
+//! (docs/validation.md, "Stiffer ring"). The membrane sub-steps adapt to the stiffer springs.
+//! `--help` lists the flags with their units and defaults; a run too short for two samples of
+//! the cell (20 steps apart) is refused.
 
 mod common;
 
 use std::io::Write;
 use std::path::Path;
 
-use common::legacy::{Args, Progress, fail};
+use clap::Parser;
+use common::{Bar, COLORS, Common, fail, finite, non_negative, positive, refuse, text_style};
 use dpd_rbc::cells::rotation::{KellerSkalak2d, RotationSummary, RotationTracker};
 use dpd_rbc::observe::{CellRotation, ChannelProfile, RingShape, Schedule};
 use dpd_rbc::presets::ShearCell;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, VPos};
+
+/// A red cell in shear flow between moving walls: tank-treading or tumbling, against the 2-D
+/// Keller-Skalak reference. Units: r_c = 1 um, t_DPD = 1 ms (a shear rate of 0.1 is 100 / s).
+#[derive(Parser, Debug)]
+#[command(name = "shear")]
+struct Args {
+    /// Nominal shear rate 2 U / H, > 0 (1 / t_DPD)
+    #[arg(long, value_name = "G", default_value_t = ShearCell::default().shear_rate, value_parser = positive)]
+    shear_rate: f64,
+    /// Viscosity ratio cytosol / plasma
+    #[arg(long, value_name = "R", default_value_t = ShearCell::default().viscosity_ratio, value_parser = positive)]
+    viscosity_ratio: f64,
+    /// Reduced area of the cell, in (0.3, 1]
+    #[arg(long, value_name = "NU", default_value_t = ShearCell::default().reduced_area, value_parser = reduced_area)]
+    reduced_area: f64,
+    /// Length of the run in strains (shear rate x time)
+    #[arg(long, value_name = "S", default_value_t = 20.0, value_parser = positive)]
+    strains: f64,
+    /// Initial angle of the cell's long axis to the flow (degrees)
+    #[arg(long, value_name = "DEG", default_value_t = ShearCell::default().orientation_rad.to_degrees(), value_parser = finite)]
+    orientation: f64,
+    /// Fluid height H between the walls (r_c)
+    #[arg(long, value_name = "H", default_value_t = ShearCell::default().height, value_parser = positive)]
+    height: f64,
+    /// Channel length L, periodic (r_c)
+    #[arg(long, value_name = "L", default_value_t = ShearCell::default().length, value_parser = positive)]
+    length: f64,
+    /// Time step (t_DPD)
+    #[arg(long, value_name = "DT", default_value_t = ShearCell::default().dt, value_parser = positive)]
+    dt: f64,
+    /// Plasma dissipation gamma (kT t_DPD / r_c^2)
+    #[arg(long, value_name = "G", default_value_t = ShearCell::default().gamma, value_parser = non_negative)]
+    gamma: f64,
+    /// Dissipation between membrane beads and both fluids, > 0 (kT t_DPD / r_c^2)
+    #[arg(long, value_name = "G", default_value_t = ShearCell::default().membrane_fluid_gamma, value_parser = positive)]
+    membrane_fluid_gamma: f64,
+    /// Dissipation between membrane beads and the cytosol alone, > 0 (kT t_DPD / r_c^2)
+    /// [default: --membrane-fluid-gamma]
+    #[arg(long, value_name = "G", value_parser = positive)]
+    membrane_cytosol_gamma: Option<f64>,
+    /// Bond modulus k_s of eq. 2, > 0 (kT)
+    #[arg(long, value_name = "KS", default_value_t = ShearCell::default().membrane.k_spring, value_parser = positive)]
+    spring_stiffness: f64,
+    /// Random seed
+    #[arg(long, value_name = "S", default_value_t = ShearCell::default().seed)]
+    seed: u64,
+    /// Run every shear rate of --rates with every viscosity ratio of --ratios; writes sweep.csv
+    /// and phase_diagram.svg
+    #[arg(long)]
+    sweep: bool,
+    /// Shear rates of the sweep, comma-separated, each > 0 (1 / t_DPD)
+    #[arg(long, value_name = "G1,G2,..", requires = "sweep", value_delimiter = ',',
+          default_values_t = [0.05, 0.1, 0.2, 0.4], value_parser = positive)]
+    rates: Vec<f64>,
+    /// Viscosity ratios of the sweep, comma-separated, each > 0
+    #[arg(long, value_name = "R1,R2,..", requires = "sweep", value_delimiter = ',',
+          default_values_t = [1.0, 3.0, 5.0, 10.0], value_parser = positive)]
+    ratios: Vec<f64>,
+    /// No progress display or snapshot lines
+    #[arg(long)]
+    quiet: bool,
+    #[command(flatten)]
+    common: Common,
+}
+
+/// The scene's rule for the reduced area: in (0.3, 1].
+fn reduced_area(s: &str) -> Result<f64, String> {
+    let nu = finite(s)?;
+    if nu > 0.3 && nu <= 1.0 {
+        Ok(nu)
+    } else {
+        Err("must lie in (0.3, 1]".into())
+    }
+}
+
+/// Steps between samples of the cell.
+const EVERY: u64 = 20;
+
+/// Steps of a run of `strains` strains.
+fn run_steps(scene: &ShearCell, strains: f64) -> u64 {
+    let total_time = strains / scene.shear_rate;
+    (total_time / scene.dt).round() as u64
+}
 
 struct RunResult {
     summary: RotationSummary,
@@ -47,9 +134,8 @@ fn run(scene: &ShearCell, strains: f64, quiet: bool) -> RunResult {
     let clock = std::time::Instant::now();
     let (mut sim, species) = scene.build().unwrap_or_else(|e| fail(e));
     let t = scene.wall_thickness;
-    let total_time = strains / scene.shear_rate;
-    let steps = (total_time / scene.dt).round() as u64;
-    let every = 20u64;
+    let steps = run_steps(scene, strains);
+    let every = EVERY;
     // The cell every `every` steps; its ring's shape and the plasma profile over the second
     // half of the run (the steps after `steps / 2`), the window of the rotation summary.
     let window = steps / 2 + 1;
@@ -65,24 +151,24 @@ fn run(scene: &ShearCell, strains: f64, quiet: bool) -> RunResult {
     let mut snapshots = Vec::new();
     let mut next_snapshot = 0.0;
     let mut k = 0u64;
-    let mut progress = Progress::new("strain", strains, !quiet);
+    let progress = Bar::new("strain", strains, !quiet);
     while k < steps {
         sim.run_with(every, &mut [&mut rotation, &mut profile])
             .unwrap_or_else(|e| fail(e));
         k += every;
         let strain = sim.time() * scene.shear_rate;
-        progress.update(strain);
+        progress.set(strain);
         if strain >= next_snapshot {
             snapshots.push((strain, sim.cell_beads(0).unwrap()));
             next_snapshot += (strains / 8.0).max(0.5);
             if !quiet {
                 let tracker = rotation.tracker();
                 let s = tracker.summary(0.0);
-                eprintln!(
-                    "\r\x1b[2Kstrain {strain:5.1}: inclination {:6.1} deg, membrane turns {:.2}",
+                progress.println(format!(
+                    "strain {strain:5.1}: inclination {:6.1} deg, membrane turns {:.2}",
                     tracker.inclination_rad.last().unwrap().to_degrees(),
                     s.membrane_revolutions
-                );
+                ));
             }
         }
     }
@@ -102,47 +188,53 @@ fn run(scene: &ShearCell, strains: f64, quiet: bool) -> RunResult {
 }
 
 fn main() {
-    let args = Args::parse(&["json", "quiet", "sweep"]);
-    args.apply_threads();
+    let args: Args = common::parse("out/shear");
+    args.common.apply_threads();
     let d = ShearCell::default();
     let scene = ShearCell {
-        shear_rate: args.get("shear-rate", d.shear_rate),
-        viscosity_ratio: args.get("viscosity-ratio", d.viscosity_ratio),
-        reduced_area: args.get("reduced-area", d.reduced_area),
-        orientation_rad: args
-            .get("orientation", d.orientation_rad.to_degrees())
-            .to_radians(),
-        height: args.get("height", d.height),
-        length: args.get("length", d.length),
-        dt: args.get("dt", d.dt),
-        gamma: args.get("gamma", d.gamma),
-        membrane_fluid_gamma: args.get("membrane-fluid-gamma", d.membrane_fluid_gamma),
-        membrane_cytosol_gamma: args.maybe("membrane-cytosol-gamma"),
-        seed: args.get("seed", d.seed),
+        shear_rate: args.shear_rate,
+        viscosity_ratio: args.viscosity_ratio,
+        reduced_area: args.reduced_area,
+        orientation_rad: args.orientation.to_radians(),
+        height: args.height,
+        length: args.length,
+        dt: args.dt,
+        gamma: args.gamma,
+        membrane_fluid_gamma: args.membrane_fluid_gamma,
+        membrane_cytosol_gamma: args.membrane_cytosol_gamma,
+        seed: args.seed,
         membrane: dpd_rbc::cells::MembraneParams {
-            k_spring: args.get("spring-stiffness", d.membrane.k_spring),
+            k_spring: args.spring_stiffness,
             ..d.membrane
         },
         ..d
     };
-    let strains: f64 = args.get("strains", 20.0);
-    let sweep = args.flag("sweep");
-    let list = |key: &str, default: &str| -> Vec<f64> {
-        let text: String = args.get(key, default.to_string());
-        text.split(',')
-            .map(|v| {
-                v.trim()
-                    .parse()
-                    .unwrap_or_else(|_| fail(format!("--{key}: cannot parse `{v}`")))
-            })
-            .collect()
+    let strains = args.strains;
+    let sweep = args.sweep;
+    let (rates, ratios) = (args.rates.clone(), args.ratios.clone());
+    let json = args.common.json;
+    let quiet = args.quiet || json || sweep;
+    // Every run must sample the cell at least twice; the shortest is the one at the highest
+    // shear rate.
+    let fastest = if sweep {
+        rates.iter().copied().fold(f64::MIN, f64::max)
+    } else {
+        scene.shear_rate
     };
-    let rates = list("rates", "0.05,0.1,0.2,0.4");
-    let ratios = list("ratios", "1,3,5,10");
-    let json = args.flag("json");
-    let quiet = args.flag("quiet") || json || sweep;
-    let out = args.out_dir("shear");
-    args.reject_unknown();
+    let shortest = ShearCell {
+        shear_rate: fastest,
+        ..scene.clone()
+    };
+    if run_steps(&shortest, strains) < 2 * EVERY {
+        refuse::<Args>(format!(
+            "--strains {strains} at shear rate {fastest} and --dt {} is {} steps; a run needs \
+             at least {} (two samples of the cell)",
+            scene.dt,
+            run_steps(&shortest, strains),
+            2 * EVERY
+        ));
+    }
+    let out = args.common.out_dir();
 
     if sweep {
         run_sweep(&scene, strains, &rates, &ratios, &out, json);
@@ -326,87 +418,102 @@ fn write_series(path: &Path, t: &RotationTracker) {
     }
 }
 
+/// The shapes by strain side by side, each centred on its centroid, with the tagged bead (bead
+/// 0) as a dot.
 fn write_strip(path: &Path, snaps: &[(f64, Vec<dpd_rbc::math::Vector>)], scene: &ShearCell) {
-    let scale = 14.0;
-    let gap = 10.0;
-    let width = (snaps.len() as f64 * gap + 2.0) * scale;
-    let height = 12.0 * scale + 40.0;
-    let mut s = format!(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{width}\" height=\"{height}\" font-family=\"sans-serif\" font-size=\"11\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n<text x=\"8\" y=\"14\" font-size=\"13\">shear rate {}, viscosity ratio {}: shapes by strain (upper wall moves right); the dot is the tagged bead</text>\n",
+    let scale = 14.0; // px per r_c
+    let gap = 10.0; // r_c between drawn shapes
+    let title = format!(
+        "shear rate {}, viscosity ratio {}: shapes by strain (upper wall moves right); the dot is the tagged bead",
         scene.shear_rate, scene.viscosity_ratio
     );
-    for (k, (strain, beads)) in snaps.iter().enumerate() {
-        let c = beads.iter().copied().sum::<dpd_rbc::math::Vector>() / beads.len() as f64;
-        let ox = (1.0 + gap * (k as f64 + 0.5)) * scale;
-        let oy = 20.0 + 6.0 * scale;
-        let pts: Vec<String> = beads
-            .iter()
-            .map(|b| {
-                format!(
-                    "{:.1},{:.1}",
-                    ox + (b.x - c.x) * scale,
-                    oy - (b.y - c.y) * scale
-                )
-            })
-            .collect();
-        let b0 = beads[0] - c;
-        s += &format!(
-            "<polygon points=\"{}\" fill=\"#d62728\" fill-opacity=\"0.35\" stroke=\"#8b0000\" stroke-width=\"1.5\"/>\n<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"3\" fill=\"black\"/>\n<text x=\"{ox}\" y=\"{}\" text-anchor=\"middle\">strain {strain:.1}</text>\n",
-            pts.join(" "),
-            ox + b0.x * scale,
-            oy - b0.y * scale,
-            height - 8.0
-        );
-    }
-    s += "</svg>\n";
-    std::fs::write(path, s).unwrap_or_else(|e| fail(e));
+    // Wide enough for the title too (about 8 px a character).
+    let width = ((snaps.len() as f64 * gap + 2.0) * scale).max(8.0 * title.len() as f64 + 20.0);
+    let height = 12.0 * scale + 40.0;
+    let fill = RGBColor(0xd6, 0x27, 0x28).mix(0.35).filled();
+    let stroke = RGBColor(0x8b, 0x00, 0x00).stroke_width(2);
+    let px = |x: f64, y: f64| (x.round() as i32, y.round() as i32);
+    common::write_svg(path, (width.ceil() as u32, height.ceil() as u32), |root| {
+        root.draw(&Text::new(title, (8, 4), ("sans-serif", 16)))?;
+        let label = text_style(14.0, HPos::Center, VPos::Bottom);
+        for (k, (strain, beads)) in snaps.iter().enumerate() {
+            let c = beads.iter().copied().sum::<dpd_rbc::math::Vector>() / beads.len() as f64;
+            let ox = (1.0 + gap * (k as f64 + 0.5)) * scale;
+            let oy = 20.0 + 6.0 * scale;
+            let ring: Vec<(i32, i32)> = beads
+                .iter()
+                .map(|b| px(ox + (b.x - c.x) * scale, oy - (b.y - c.y) * scale))
+                .collect();
+            root.draw(&Polygon::new(ring.clone(), fill))?;
+            let mut outline = ring.clone();
+            outline.push(ring[0]);
+            root.draw(&PathElement::new(outline, stroke))?;
+            let b0 = beads[0] - c;
+            root.draw(&Circle::new(
+                px(ox + b0.x * scale, oy - b0.y * scale),
+                3,
+                BLACK.filled(),
+            ))?;
+            root.draw(&Text::new(
+                format!("strain {strain:.1}"),
+                px(ox, height - 4.0),
+                label.clone(),
+            ))?;
+        }
+        Ok(())
+    });
 }
 
+/// The regimes of the sweep on log axes of shear rate and viscosity ratio, one labelled disc
+/// per run with its mean inclination.
 fn write_phase_diagram(path: &Path, rows: &[(f64, f64, RotationSummary)], nu: f64) {
-    let (w, h, m) = (520.0, 420.0, 70.0);
-    let xs =
-        |g: f64| m + (g.log2() - 0.05f64.log2()) / (0.4f64.log2() - 0.05f64.log2()) * (w - 2.0 * m);
-    let ys = |r: f64| h - m - (r.log2()) / (10f64.log2()) * (h - 2.0 * m);
-    let mut s = format!(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n<text x=\"{}\" y=\"22\" text-anchor=\"middle\" font-size=\"14\">Regimes, reduced area {nu}</text>\n<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">shear rate (1/t_DPD, log)</text>\n<text x=\"16\" y=\"{}\" transform=\"rotate(-90 16 {})\" text-anchor=\"middle\">viscosity ratio (log)</text>\n",
-        w / 2.0,
-        w / 2.0,
-        h - 15.0,
-        h / 2.0,
-        h / 2.0
-    );
-    for (g, r, sm) in rows {
-        let (color, label) = match sm.regime {
-            dpd_rbc::cells::rotation::Regime::TankTreading => ("#1f77b4", "TT"),
-            dpd_rbc::cells::rotation::Regime::Swinging => ("#2ca02c", "SW"),
-            dpd_rbc::cells::rotation::Regime::Tumbling => ("#d62728", "TU"),
-            dpd_rbc::cells::rotation::Regime::Other => ("#7f7f7f", "?"),
-        };
-        s += &format!(
-            "<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"14\" fill=\"{color}\"/><text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\" fill=\"white\">{label}</text>\n<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\" font-size=\"9\">{:.0} deg</text>\n",
-            xs(*g),
-            ys(*r),
-            xs(*g),
-            ys(*r) + 4.0,
-            xs(*g),
-            ys(*r) + 26.0,
-            sm.inclination_deg
-        );
+    let mut rates: Vec<f64> = rows.iter().map(|r| r.0).collect();
+    let mut ratios: Vec<f64> = rows.iter().map(|r| r.1).collect();
+    for v in [&mut rates, &mut ratios] {
+        v.sort_by(f64::total_cmp);
+        v.dedup();
     }
-    for g in [0.05, 0.1, 0.2, 0.4] {
-        s += &format!(
-            "<text x=\"{:.1}\" y=\"{}\" text-anchor=\"middle\">{g}</text>\n",
-            xs(g),
-            h - m + 40.0
-        );
-    }
-    for r in [1.0, 3.0, 5.0, 10.0] {
-        s += &format!(
-            "<text x=\"{}\" y=\"{:.1}\" text-anchor=\"end\">{r}</text>\n",
-            m - 22.0,
-            ys(r) + 4.0
-        );
-    }
-    s += "</svg>\n";
-    std::fs::write(path, s).unwrap_or_else(|e| fail(e));
+    // Room for the discs: a factor 1.4 beyond the extreme values on each log axis.
+    let span = |v: &[f64]| (v[0] / 1.4, v[v.len() - 1] * 1.4);
+    let ((g0, g1), (r0, r1)) = (span(&rates), span(&ratios));
+    common::write_svg(path, (560, 460), |root| {
+        let mut chart = ChartBuilder::on(root)
+            .caption(format!("Regimes, reduced area {nu}"), ("sans-serif", 18))
+            .margin(16)
+            .x_label_area_size(50)
+            .y_label_area_size(60)
+            .build_cartesian_2d(
+                (g0..g1).log_scale().with_key_points(rates.clone()),
+                (r0..r1).log_scale().with_key_points(ratios.clone()),
+            )?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc("shear rate (1/t_DPD, log)")
+            .y_desc("viscosity ratio (log)")
+            .x_label_formatter(&|v| format!("{v}"))
+            .y_label_formatter(&|v| format!("{v}"))
+            .label_style(("sans-serif", 14))
+            .axis_desc_style(("sans-serif", 15))
+            .draw()?;
+        let white = text_style(13.0, HPos::Center, VPos::Center).color(&WHITE);
+        let small = text_style(11.0, HPos::Center, VPos::Top);
+        chart.draw_series(rows.iter().map(|(g, r, sm)| {
+            let (color, label) = match sm.regime {
+                dpd_rbc::cells::rotation::Regime::TankTreading => (COLORS[0], "TT"),
+                dpd_rbc::cells::rotation::Regime::Swinging => (COLORS[2], "SW"),
+                dpd_rbc::cells::rotation::Regime::Tumbling => (COLORS[1], "TU"),
+                dpd_rbc::cells::rotation::Regime::Other => (COLORS[7], "?"),
+            };
+            EmptyElement::at((*g, *r))
+                + Circle::new((0, 0), 14, color.filled())
+                + Text::new(label, (0, 0), white.clone())
+                + Text::new(
+                    format!("{:.0} deg", sm.inclination_deg),
+                    (0, 16),
+                    small.clone(),
+                )
+        }))?;
+        Ok(())
+    });
 }
