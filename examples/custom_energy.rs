@@ -28,13 +28,27 @@ mod common;
 
 use std::sync::Arc;
 
-use common::legacy::{Args, Series, fail, svg_plot};
+use clap::Parser;
+use common::{Common, Series, chart, fail};
+use dpd_rbc::defaults;
 use dpd_rbc::math::{Real, Vector};
 use dpd_rbc::membrane::{
     DeflationProtocol, EnergyTerm, GradientCheckOptions, MembraneError, MembraneTerm,
     check_gradient, ring,
 };
 use dpd_rbc::presets::ChannelCell;
+
+/// A user-defined membrane energy term (a soft slit) checked with the public gradient checker,
+/// then run on the cell in the paper's channel.
+#[derive(Parser, Debug)]
+#[command(name = "custom_energy")]
+struct Args {
+    /// Steps of the run in the paper's channel (t_DPD = 0.01 each; 0: build only)
+    #[arg(long, value_name = "N", default_value_t = 2000)]
+    steps: u64,
+    #[command(flatten)]
+    common: Common,
+}
 
 /// Soft slit confinement `E = (k kT / 2) sum_k max(0, |y_k - y_c| - h)^2` (kT), walls at
 /// `y = y_c +- h` (r_c). Force `F_k = -k kT (|y_k - y_c| - h) sign(y_k - y_c) e_y` where a bead
@@ -139,6 +153,25 @@ impl Check {
             ("passes", r.passes(PASS_TOL).to_string()),
         ]
     }
+
+    /// The columns as a JSON object: the numbers as the CSV writes them (rounded), the text
+    /// columns as strings.
+    fn json(&self) -> serde_json::Value {
+        let fields = self
+            .columns()
+            .into_iter()
+            .enumerate()
+            .map(|(k, (name, text))| {
+                let value = if k < 2 {
+                    serde_json::Value::String(text)
+                } else {
+                    serde_json::from_str(&text)
+                        .unwrap_or_else(|e| fail(format!("column {name} = `{text}`: {e}")))
+                };
+                (name.to_string(), value)
+            });
+        serde_json::Value::Object(fields.collect())
+    }
 }
 
 fn check(
@@ -211,12 +244,11 @@ fn run_channel(shape: Vec<Vector>, slit: &Slit, steps: u64) -> dpd_rbc::Result<R
 }
 
 fn main() -> dpd_rbc::Result<()> {
-    let args = Args::parse(&["json"]);
-    args.apply_threads();
-    let json = args.flag("json");
-    let steps: u64 = args.get("steps", 2000);
-    let out = args.out_dir("custom_energy");
-    args.reject_unknown();
+    let args: Args = common::parse("out/custom_energy");
+    args.common.apply_threads();
+    let json = args.common.json;
+    let steps = args.steps;
+    let out = args.common.out_dir();
     let mut checks = Vec::new();
     // The paper's biconcave cell (65 % deflation), squeezed by a slit narrower than its width.
     let protocol = DeflationProtocol::paper();
@@ -228,7 +260,7 @@ fn main() -> dpd_rbc::Result<()> {
         k: 500.0,
         y_c: 0.0,
         h: 0.4 * cell.shape.width,
-        kt: 1.0,
+        kt: defaults::KT,
         buggy: false,
     };
     let buggy = Slit {
@@ -245,7 +277,7 @@ fn main() -> dpd_rbc::Result<()> {
     let ok = check(&mut checks, &slit, "cell", &aligned, json)?;
     let bad = check(&mut checks, &buggy, "cell", &aligned, json)?;
     // The built-in terms on the same configuration, and on a circle.
-    let circle = ring::regular_polygon(n, 3.05, Vector::ZERO, 0.0)?;
+    let circle = ring::regular_polygon(n, 0.5 * defaults::CELL_DIAMETER, Vector::ZERO, 0.0)?;
     for (label, pos) in [("cell", &aligned), ("circle", &circle)] {
         if !json {
             println!("-- built-in terms on the {label}");
@@ -288,7 +320,7 @@ fn main() -> dpd_rbc::Result<()> {
         .collect();
     let line = [(0.0, 0.0), ((checks.len() - 1) as f64, 0.0)];
     let svg_path = out.join("gradient_checks.svg");
-    svg_plot(
+    chart(
         &svg_path,
         "Gradient checks (order as in gradient_checks.csv)",
         "check",
@@ -307,36 +339,23 @@ fn main() -> dpd_rbc::Result<()> {
         ],
     );
     if json {
-        let rows: Vec<String> = checks
-            .iter()
-            .map(|c| {
-                let fields: Vec<String> = c
-                    .columns()
-                    .iter()
-                    .enumerate()
-                    .map(|(k, (name, v))| match k {
-                        0 | 1 => format!("\"{name}\":\"{v}\""),
-                        _ => format!("\"{name}\":{v}"),
-                    })
-                    .collect();
-                format!("{{{}}}", fields.join(","))
-            })
-            .collect();
-        println!(
-            "{{\"beads\":{n},\"user_term_passes\":{passes},\"buggy_term_caught\":{caught},\
-             \"checks\":[{}],\"run\":{{\"steps\":{},\"leaks\":{},\"area_error\":{:e},\
-             \"substeps\":{},\"penetration_start\":{:e},\"penetration_end\":{:e}}},\
-             \"csv\":\"{}\",\"svg\":\"{}\"}}",
-            rows.join(","),
-            run.steps,
-            run.leaks,
-            run.area_error,
-            run.substeps,
-            run.penetration_start,
-            run.penetration_end,
-            csv_path.display(),
-            svg_path.display()
-        );
+        let summary = serde_json::json!({
+            "beads": n,
+            "user_term_passes": passes,
+            "buggy_term_caught": caught,
+            "checks": checks.iter().map(Check::json).collect::<Vec<_>>(),
+            "run": {
+                "steps": run.steps,
+                "leaks": run.leaks,
+                "area_error": run.area_error,
+                "substeps": run.substeps,
+                "penetration_start": run.penetration_start,
+                "penetration_end": run.penetration_end,
+            },
+            "csv": csv_path.display().to_string(),
+            "svg": svg_path.display().to_string(),
+        });
+        println!("{summary}");
     } else {
         println!(
             "run: {} steps ({} sub-steps each), {} leaks, area error {:+.3e} at the end; \

@@ -20,11 +20,47 @@
 
 mod common;
 
+use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-use common::legacy::{Args, Series, fail, svg_plot};
+use clap::Parser;
+use common::{Series, chart, fail, positive, refuse};
+use dpd_rbc::defaults;
 use dpd_rbc::effects::Stage;
 use dpd_rbc::prelude::*;
+
+/// Speed-up between two thread counts on the 2-D DPD fluid, measured side by side in
+/// interleaved slices, next to the machine's ceiling for compute-bound work.
+#[derive(Parser, Debug)]
+#[command(name = "thread_scaling")]
+struct Args {
+    /// Particle counts of the fluid boxes, comma-separated, each >= 24 (a box of 2 r_c)
+    #[arg(long, value_name = "N1,N2,..", value_delimiter = ',',
+          default_values_t = [2400, 60000, 600000], value_parser = size)]
+    sizes: Vec<usize>,
+    /// The two thread counts compared, comma-separated, each >= 1
+    #[arg(long, value_name = "T1,T2", value_delimiter = ',', default_values_t = [1, 2],
+          value_parser = common::threads)]
+    threads: Vec<usize>,
+    /// Wall time of one slice on one pool (s)
+    #[arg(long, value_name = "S", default_value_t = 0.25, value_parser = positive)]
+    slice_seconds: f64,
+    /// Rounds of slices per size, >= 1
+    #[arg(long, value_name = "N", default_value_t = 12, value_parser = |s: &str| common::count(s, 1))]
+    rounds: usize,
+    /// Output folder (created)
+    #[arg(long, value_name = "DIR", required = false)]
+    out: PathBuf,
+    /// Print one JSON object on stdout instead of the table
+    #[arg(long)]
+    json: bool,
+}
+
+/// A fluid size: a box of at least 2 r_c a side at the plasma's density.
+fn size(s: &str) -> Result<usize, String> {
+    let min = (4.0 * defaults::PLASMA_DENSITY).ceil() as usize;
+    common::count(s, min).map_err(|e| format!("{e} (a box of at least 2 r_c a side)"))
+}
 
 /// The stages whose speed-ups are reported.
 const STAGES: [Stage; 3] = [Stage::DpdPairs, Stage::CellList, Stage::Integrate];
@@ -114,31 +150,19 @@ fn ceiling_now(copies: usize, iterations: u64, seed: f64) -> f64 {
 }
 
 fn main() {
-    let args = Args::parse(&["json"]);
-    let sizes: String = args.get("sizes", "2400,60000,600000".to_string());
-    let threads: String = args.get("threads", "1,2".to_string());
-    let slice_seconds: f64 = args.get("slice-seconds", 0.25);
-    let rounds: usize = args.get("rounds", 12);
-    let json = args.flag("json");
-    let out = args.out_dir("thread_scaling");
-    args.reject_unknown();
-    let parse_list = |s: &str, what: &str| -> Vec<usize> {
-        s.split(',')
-            .map(|x| {
-                x.trim()
-                    .parse()
-                    .unwrap_or_else(|_| fail(format!("--{what}: cannot parse `{x}`")))
-            })
-            .collect()
-    };
-    let sizes = parse_list(&sizes, "sizes");
-    let t = parse_list(&threads, "threads");
-    if t.len() != 2 || t.contains(&0) {
-        fail("--threads takes two thread counts >= 1, e.g. 1,2");
+    let args: Args = common::parse("out/thread_scaling");
+    let Args {
+        sizes,
+        threads: t,
+        slice_seconds,
+        rounds,
+        json,
+        ..
+    } = args;
+    if t.len() != 2 {
+        refuse::<Args>("--threads takes two thread counts >= 1, e.g. 1,2");
     }
-    if rounds == 0 || slice_seconds.is_nan() || slice_seconds <= 0.0 {
-        fail("--rounds must be >= 1 and --slice-seconds > 0");
-    }
+    let out = common::create_dir(&args.out);
     // The larger count is the global pool, stepped from outside it as a program would; the
     // smaller one a pool of its own.
     dpd_rbc::parallel::set_thread_count(t[1]).unwrap_or_else(|e| fail(e));
@@ -166,18 +190,21 @@ fn main() {
 
     let mut rows = Vec::new();
     for &target in &sizes {
-        let side = (target as f64 / 6.0).sqrt();
+        let side = (target as f64 / defaults::PLASMA_DENSITY).sqrt();
         let mut species = SpeciesTable::new();
         let fluid = species.add(Species::new("fluid"));
         let domain = Domain::periodic(side, side).unwrap_or_else(|e| fail(e));
         let mut sim = Simulation::builder()
             .domain(domain)
             .species(species)
-            .interactions(InteractionMatrix::uniform(PairParams::new(25.0, 45.0)))
-            .kt(1.0)
-            .dt(0.01)
+            .interactions(InteractionMatrix::uniform(PairParams::new(
+                defaults::REPULSION_A,
+                defaults::PLASMA_GAMMA,
+            )))
+            .kt(defaults::KT)
+            .dt(defaults::DT)
             .seed(1)
-            .fill(fluid, 6.0)
+            .fill(fluid, defaults::PLASMA_DENSITY)
             .build()
             .unwrap_or_else(|e| fail(e));
         let n = sim.particles().len();
@@ -252,7 +279,7 @@ fn main() {
     let ideal = [(span.0, ratio), (span.1, ratio)];
     let svg_path = out.join("thread_scaling.svg");
     let median_name = format!("dpd-rbc {} -> {} threads, median of rounds", t[0], t[1]);
-    svg_plot(
+    chart(
         &svg_path,
         "Speed-up of the DPD fluid step, interleaved pools",
         "log10(particles)",
@@ -287,28 +314,27 @@ fn main() {
     );
 
     if json {
-        let rows_json: Vec<String> = rows
+        // The rows as the CSV writes them (rounded), every column a number.
+        let rows_json: Vec<serde_json::Value> = rows
             .iter()
             .map(|r| {
-                let fields: Vec<String> = r
-                    .columns(&t)
-                    .into_iter()
-                    .map(|(k, v)| format!("\"{k}\":{v}"))
-                    .collect();
-                format!("{{{}}}", fields.join(","))
+                let fields = r.columns(&t).into_iter().map(|(k, v)| {
+                    let value = serde_json::from_str(&v)
+                        .unwrap_or_else(|e| fail(format!("column {k} = `{v}`: {e}")));
+                    (k, value)
+                });
+                serde_json::Value::Object(fields.collect())
             })
             .collect();
-        println!(
-            "{{\"threads\":[{},{}],\"rounds\":{},\"reference_copies\":{},\"sizes\":[{}],\
-             \"csv\":\"{}\",\"svg\":\"{}\"}}",
-            t[0],
-            t[1],
-            rounds,
-            copies,
-            rows_json.join(","),
-            csv_path.display(),
-            svg_path.display()
-        );
+        let summary = serde_json::json!({
+            "threads": [t[0], t[1]],
+            "rounds": rounds,
+            "reference_copies": copies,
+            "sizes": rows_json,
+            "csv": csv_path.display().to_string(),
+            "svg": svg_path.display().to_string(),
+        });
+        println!("{summary}");
     } else {
         println!(
             "thread scaling {} -> {} threads, {rounds} interleaved rounds per size \
