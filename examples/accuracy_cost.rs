@@ -30,12 +30,32 @@ mod common;
 use std::io::Write;
 use std::time::Instant;
 
-use common::legacy::{Args, Series, fail, svg_plot};
+use clap::Parser;
+use common::{Bar, Common, Series, chart, fail};
 use dpd_rbc::cells::Substeps;
+use dpd_rbc::defaults;
 use dpd_rbc::membrane::DeflationProtocol;
 use dpd_rbc::observe::{BlockAverage, CellShapeTracker, ChannelProfile, Schedule, Thermodynamics};
 use dpd_rbc::prelude::*;
 use dpd_rbc::presets::ChannelCell;
+
+/// What accuracy costs in time: for each numerical knob (dt x lambda, membrane beads,
+/// sub-steps, density) the error against a converged reference and the wall time per t_DPD.
+#[derive(Parser, Debug)]
+#[command(name = "accuracy_cost")]
+struct Args {
+    /// Shorter runs and the bead sweep stopped at N = 160 (under a minute)
+    #[arg(long)]
+    quick: bool,
+    /// No progress display or measurement lines
+    #[arg(long)]
+    quiet: bool,
+    /// Random seed of every run
+    #[arg(long, value_name = "S", default_value_t = 1)]
+    seed: u64,
+    #[command(flatten)]
+    common: Common,
+}
 
 /// Mean area error, mean perimeter error, final rear concavity, seconds per t_DPD.
 type SubRun = (f64, f64, f64, f64);
@@ -72,7 +92,10 @@ fn plasma_box(
     Ok(Simulation::builder()
         .domain(Domain::periodic(lx, ly)?)
         .species(species)
-        .interactions(InteractionMatrix::uniform(PairParams::new(25.0, 45.0)))
+        .interactions(InteractionMatrix::uniform(PairParams::new(
+            defaults::REPULSION_A,
+            defaults::PLASMA_GAMMA,
+        )))
         .dt(dt)
         .lambda(lambda)
         .seed(seed)
@@ -149,14 +172,13 @@ fn reverse_poiseuille_viscosity(
 }
 
 fn main() {
-    let args = Args::parse(&["quick", "json", "quiet"]);
-    args.apply_threads();
-    let quick = args.flag("quick");
-    let json = args.flag("json");
-    let quiet = args.flag("quiet") || json;
-    let seed: u64 = args.get("seed", 1);
-    let out = args.out_dir("accuracy_cost");
-    args.reject_unknown();
+    let args: Args = common::parse("out/accuracy_cost");
+    args.common.apply_threads();
+    let quick = args.quick;
+    let json = args.common.json;
+    let quiet = args.quiet || json;
+    let seed = args.seed;
+    let out = args.common.out_dir();
     let wall = Instant::now();
     let mut rows: Vec<Row> = Vec::new();
     // One line per measurement, with the time so far, and a bar with the time left (from the
@@ -166,16 +188,12 @@ fn main() {
     let sub_len = if quick { 5 } else { 9 };
     let planned = 4 * dts_len + 4 + 2 * ns_len + 1 + sub_len;
     let done = std::cell::Cell::new(0usize);
-    let bar = std::cell::RefCell::new(common::legacy::Progress::new(
-        "measurements",
-        planned as f64,
-        !quiet,
-    ));
+    let bar = Bar::new("measurements", planned as f64, !quiet);
     let log = |s: String| {
         if !quiet {
-            eprintln!("\r\x1b[2K[{:6.1} s] {s}", wall.elapsed().as_secs_f64());
+            bar.println(format!("[{:6.1} s] {s}", wall.elapsed().as_secs_f64()));
             done.set(done.get() + 1);
-            bar.borrow_mut().update(done.get() as f64);
+            bar.set(done.get() as f64);
         }
     };
 
@@ -201,7 +219,7 @@ fn main() {
                     status: status.into(),
                 })
             };
-            match fluid(6.0, dt, lambda, size, seed)
+            match fluid(defaults::PLASMA_DENSITY, dt, lambda, size, seed)
                 .and_then(|mut s| run_fluid(&mut s, t_eq, t_run))
             {
                 Ok(r) => {
@@ -209,7 +227,7 @@ fn main() {
                         p_ref = Some(r.pressure);
                     }
                     let (pr, pr_se) = p_ref.unwrap_or(r.pressure);
-                    let kt_err = r.kt.0 - 1.0;
+                    let kt_err = r.kt.0 - defaults::KT;
                     let p_err = (r.pressure.0 - pr) / pr;
                     let p_se = (r.pressure.1.hypot(pr_se)) / pr;
                     log(format!(
@@ -260,7 +278,14 @@ fn main() {
                     status: status.into(),
                 })
             };
-            match reverse_poiseuille_viscosity(6.0, dt, lambda, seed, t_develop, t_sample) {
+            match reverse_poiseuille_viscosity(
+                defaults::PLASMA_DENSITY,
+                dt,
+                lambda,
+                seed,
+                t_develop,
+                t_sample,
+            ) {
                 Ok((eta, se, spt)) => {
                     let reference = *eta_ref.get_or_insert(eta);
                     log(format!(
@@ -289,16 +314,28 @@ fn main() {
 
     // --- fluid density ------------------------------------------------------------------------
     for rho in [3.0, 6.0] {
-        match reverse_poiseuille_viscosity(rho, 0.01, 0.5, seed, t_develop, t_sample) {
+        match reverse_poiseuille_viscosity(
+            rho,
+            defaults::DT,
+            defaults::LAMBDA,
+            seed,
+            t_develop,
+            t_sample,
+        ) {
             Ok((eta, se, spt)) => {
-                let kinetic = dpd_rbc::dpd::kinetic_viscosity_2d(1.0, 45.0, rho, 1.0);
+                let kinetic = dpd_rbc::dpd::kinetic_viscosity_2d(
+                    defaults::KT,
+                    defaults::PLASMA_GAMMA,
+                    rho,
+                    defaults::CUTOFF,
+                );
                 log(format!(
                     "density {rho}: viscosity {eta:.4} +- {se:.4} (kinetic theory {kinetic:.4}), {spt:.3} s per t_DPD"
                 ));
                 rows.push(Row {
                     knob: "density".into(),
                     value: rho,
-                    lambda: Some(0.5),
+                    lambda: Some(defaults::LAMBDA),
                     error_metric: "(eta - eta_kinetic) / eta_kinetic".into(),
                     error: (eta - kinetic) / kinetic,
                     error_stat: Some(se / kinetic),
@@ -310,7 +347,9 @@ fn main() {
         }
     }
     for rho in [3.0, 6.0] {
-        match fluid(rho, 0.01, 0.5, size, seed).and_then(|mut s| run_fluid(&mut s, t_eq, t_run)) {
+        match fluid(rho, defaults::DT, defaults::LAMBDA, size, seed)
+            .and_then(|mut s| run_fluid(&mut s, t_eq, t_run))
+        {
             Ok(r) => {
                 log(format!(
                     "density {rho}: kT {:.5} +- {:.5}, {:.3} s per t_DPD",
@@ -319,9 +358,9 @@ fn main() {
                 rows.push(Row {
                     knob: "density".into(),
                     value: rho,
-                    lambda: Some(0.5),
+                    lambda: Some(defaults::LAMBDA),
                     error_metric: "kT - 1".into(),
-                    error: r.kt.0 - 1.0,
+                    error: r.kt.0 - defaults::KT,
                     error_stat: Some(r.kt.1),
                     seconds_per_time_unit: r.seconds_per_time_unit,
                     status: "ok".into(),
@@ -378,7 +417,7 @@ fn main() {
                 seed,
                 ..ChannelCell::default()
             };
-            let steps = (steps_cost as f64 * 0.01 / dt).round() as u64;
+            let steps = (steps_cost as f64 * defaults::DT / dt).round() as u64;
             let r = scene
                 .builder(shape.positions.clone())
                 .and_then(|(b, _)| b.build())
@@ -424,9 +463,9 @@ fn main() {
     let sub_steps = if quick { 300 } else { 1000 };
     let shape80 = shapes
         .iter()
-        .find(|s| s.0 == 80)
+        .find(|s| s.0 == defaults::BEADS)
         .map(|s| s.1.positions.clone())
-        .unwrap_or_else(|| fail("no N = 80 shape"));
+        .unwrap_or_else(|| fail(format!("no N = {} shape", defaults::BEADS)));
     let mut sub_runs = Vec::new();
     for &n in sub {
         let scene = ChannelCell {
@@ -493,9 +532,7 @@ fn main() {
         }
     }
 
-    if !quiet {
-        bar.borrow_mut().finish();
-    }
+    bar.finish();
 
     // --- output -------------------------------------------------------------------------------
     let csv = out.join("rows.csv");
@@ -571,7 +608,7 @@ fn main() {
                 line: *line,
             })
             .collect();
-        svg_plot(
+        chart(
             &out.join(format!("error_vs_cost_{knob}.svg")),
             &format!("{knob}: error against cost"),
             "log10 seconds per t_DPD",

@@ -9,48 +9,29 @@
 //! area centroid, long axis along x) and `DIR/deflation.svg` (default DIR `out/deflation/`).
 //! With `--json` prints one JSON object `{"shapes": [...], ...}`; otherwise a short summary.
 
+mod common;
+
+use clap::Parser;
+use common::{Common, text_style};
+use dpd_rbc::defaults;
 use dpd_rbc::math::Vector;
 use dpd_rbc::membrane::{DeflatedShape, DeflationProtocol, shape::align};
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, VPos};
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
 
-/// Command-line options of this example.
+/// The paper's Figure 2: a 6.1 um circle deflated to 85, 75 and 65 % of its area, relaxed.
+#[derive(Parser, Debug)]
+#[command(name = "deflation")]
 struct Args {
+    /// Membrane beads of the ring, >= 3
+    #[arg(long, value_name = "N", default_value_t = defaults::BEADS, value_parser = |s: &str| common::count(s, 3))]
     beads: usize,
-    out: PathBuf,
-    json: bool,
-}
-
-fn parse_args() -> Result<Args, String> {
-    let mut args = Args {
-        beads: 80,
-        out: PathBuf::from("out/deflation"),
-        json: false,
-    };
-    let mut it = std::env::args().skip(1);
-    while let Some(a) = it.next() {
-        match a.as_str() {
-            "--beads" => {
-                let v = it.next().ok_or("--beads needs a value")?;
-                args.beads = v.parse().map_err(|e| format!("--beads {v}: {e}"))?;
-            }
-            "--out" => args.out = PathBuf::from(it.next().ok_or("--out needs a value")?),
-            "--json" => args.json = true,
-            // The deflation is serial; the flag sizes the pool like every example's.
-            "--threads" => {
-                let v = it.next().ok_or("--threads needs a value")?;
-                let n: usize = v.parse().map_err(|e| format!("--threads {v}: {e}"))?;
-                dpd_rbc::parallel::set_thread_count(n).map_err(|e| e.to_string())?;
-            }
-            "-h" | "--help" => {
-                println!("usage: deflation [--beads N] [--threads N] [--out DIR] [--json]");
-                std::process::exit(0);
-            }
-            other => return Err(format!("unknown argument `{other}` (try --help)")),
-        }
-    }
-    Ok(args)
+    // The deflation is serial; --threads sizes the pool like every example's.
+    #[command(flatten)]
+    common: Common,
 }
 
 fn write_csv(path: &Path, pts: &[Vector]) -> std::io::Result<()> {
@@ -61,65 +42,61 @@ fn write_csv(path: &Path, pts: &[Vector]) -> std::io::Result<()> {
     std::fs::write(path, s)
 }
 
-/// A hand-written SVG of the aligned shapes side by side, like the paper's Figure 2.
-fn svg(shapes: &[(String, Vec<Vector>)]) -> String {
+/// The aligned shapes side by side, like the paper's Figure 2, with a 1 um scale bar.
+fn write_svg(path: &Path, shapes: &[(String, Vec<Vector>)]) {
     let scale = 30.0; // px per um
     let cell = 9.0 * scale;
     let (w, h) = (cell * shapes.len() as f64, 8.0 * scale);
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}">"#
-    );
-    let _ = writeln!(s, r#"<rect width="{w}" height="{h}" fill="white"/>"#);
-    for (i, (label, pts)) in shapes.iter().enumerate() {
-        let (cx, cy) = (cell * (i as f64 + 0.5), 0.5 * h - 0.3 * scale);
-        let path: Vec<String> = pts
-            .iter()
-            .map(|p| format!("{:.2},{:.2}", cx + scale * p.x, cy - scale * p.y))
-            .collect();
-        let _ = writeln!(
-            s,
-            r##"<polygon points="{}" fill="#f4c7c3" stroke="#b3261e" stroke-width="1.5"/>"##,
-            path.join(" ")
-        );
-        for p in pts {
-            let _ = writeln!(
-                s,
-                r##"<circle cx="{:.2}" cy="{:.2}" r="1.6" fill="#5f1410"/>"##,
-                cx + scale * p.x,
-                cy - scale * p.y
-            );
+    let px = |x: f64, y: f64| (x.round() as i32, y.round() as i32);
+    let fill = RGBColor(0xf4, 0xc7, 0xc3).filled();
+    let stroke = RGBColor(0xb3, 0x26, 0x1e).stroke_width(2);
+    let bead = RGBColor(0x5f, 0x14, 0x10).filled();
+    common::write_svg(path, (w.ceil() as u32, h.ceil() as u32), |root| {
+        let label = text_style(16.0, HPos::Center, VPos::Center);
+        for (i, (text, pts)) in shapes.iter().enumerate() {
+            let (cx, cy) = (cell * (i as f64 + 0.5), 0.5 * h - 0.3 * scale);
+            let ring: Vec<(i32, i32)> = pts
+                .iter()
+                .map(|p| px(cx + scale * p.x, cy - scale * p.y))
+                .collect();
+            root.draw(&Polygon::new(ring.clone(), fill))?;
+            let mut outline = ring.clone();
+            outline.push(ring[0]);
+            root.draw(&PathElement::new(outline, stroke))?;
+            for &p in &ring {
+                root.draw(&Circle::new(p, 2, bead))?;
+            }
+            root.draw(&Text::new(
+                text.clone(),
+                px(cx, h - 0.6 * scale),
+                label.clone(),
+            ))?;
         }
-        let _ = writeln!(
-            s,
-            r#"<text x="{cx}" y="{}" font-family="sans-serif" font-size="14" text-anchor="middle">{label}</text>"#,
-            h - 0.6 * scale
-        );
-    }
-    // 1 um scale bar.
-    let _ = writeln!(
-        s,
-        r#"<line x1="10" y1="{y}" x2="{x2}" y2="{y}" stroke="black" stroke-width="2"/><text x="10" y="{ty}" font-family="sans-serif" font-size="11">1 um</text>"#,
-        x2 = 10.0 + scale,
-        y = h - 10.0,
-        ty = h - 14.0
-    );
-    s.push_str("</svg>\n");
-    s
+        let y = (h - 10.0) as i32;
+        root.draw(&PathElement::new(
+            vec![(10, y), (10 + scale as i32, y)],
+            BLACK.stroke_width(2),
+        ))?;
+        root.draw(&Text::new(
+            "1 um",
+            (10, y - 4),
+            text_style(13.0, HPos::Left, VPos::Bottom),
+        ))?;
+        Ok(())
+    });
 }
 
 fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
+    let out = args.common.out_dir();
     let protocol = DeflationProtocol::with_beads(args.beads);
     let start = Instant::now();
     let shapes: Vec<DeflatedShape> = protocol.run()?;
     let elapsed = start.elapsed().as_secs_f64();
-    std::fs::create_dir_all(&args.out)?;
     let mut figure = Vec::new();
     let mut records = Vec::new();
     for s in &shapes {
         let pct = (100.0 * s.area_fraction).round() as i64;
-        let csv = args.out.join(format!("shape_{pct}.csv"));
+        let csv = out.join(format!("shape_{pct}.csv"));
         let (aligned, _, _) = align(&s.positions)?;
         write_csv(&csv, &aligned)?;
         figure.push((
@@ -151,9 +128,9 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
             "max_force": s.max_force,
         }));
     }
-    let svg_path = args.out.join("deflation.svg");
-    std::fs::write(&svg_path, svg(&figure))?;
-    if args.json {
+    let svg_path = out.join("deflation.svg");
+    write_svg(&svg_path, &figure);
+    if args.common.json {
         let out = serde_json::json!({
             "beads": args.beads,
             "l0": protocol.l0(),
@@ -196,15 +173,9 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
 }
 
 fn main() {
-    let args = match parse_args() {
-        Ok(a) => a,
-        Err(e) => {
-            eprintln!("error: {e}");
-            std::process::exit(2);
-        }
-    };
+    let args: Args = common::parse("out/deflation");
+    args.common.apply_threads();
     if let Err(e) = run(&args) {
-        eprintln!("error: {e}");
-        std::process::exit(1);
+        common::fail(e);
     }
 }

@@ -4,8 +4,39 @@
 //! `cargo run --release --example footprint -- PARTICLES STEPS [--threads N]` (Linux: reads
 //! /proc/self/status; without `--threads` rayon honours `RAYON_NUM_THREADS`).
 
+mod common;
+
+use clap::Parser;
+use common::{Threads, positive};
+use dpd_rbc::defaults;
 use dpd_rbc::prelude::*;
 use std::time::Instant;
+
+/// Memory and speed of the bare fluid: resident memory per particle after the build and after
+/// stepping, and particle-steps/s of the step alone.
+#[derive(Parser, Debug)]
+#[command(name = "footprint")]
+struct Args {
+    /// Particles of the fluid box (about; the box is square at the plasma's density)
+    #[arg(value_name = "PARTICLES", default_value_t = 600_000.0, value_parser = particles)]
+    particles: f64,
+    /// Timed steps, >= 1 (after 5 untimed ones)
+    #[arg(value_name = "STEPS", default_value_t = 20, value_parser = common::steps)]
+    steps: u64,
+    #[command(flatten)]
+    threads: Threads,
+}
+
+/// A particle count whose square box is at least 2 r_c a side at the plasma's density.
+fn particles(s: &str) -> Result<f64, String> {
+    let n = positive(s)?;
+    let min = 4.0 * defaults::PLASMA_DENSITY;
+    if n >= min {
+        Ok(n)
+    } else {
+        Err(format!("must be >= {min} (a box of at least 2 r_c a side)"))
+    }
+}
 
 fn rss_kib() -> f64 {
     std::fs::read_to_string("/proc/self/status")
@@ -19,31 +50,25 @@ fn rss_kib() -> f64 {
 }
 
 fn main() {
-    // `--threads N` anywhere; the rest positional.
-    let mut raw: Vec<String> = std::env::args().skip(1).collect();
-    if let Some(k) = raw.iter().position(|a| a == "--threads") {
-        let n: usize = raw
-            .get(k + 1)
-            .and_then(|v| v.parse().ok())
-            .expect("--threads N");
-        dpd_rbc::parallel::set_thread_count(n).expect("--threads");
-        raw.drain(k..(k + 2).min(raw.len()));
-    }
-    let mut args = raw.into_iter();
-    let particles: f64 = args
-        .next()
-        .map_or(600_000.0, |a| a.parse().expect("PARTICLES"));
-    let steps: u64 = args.next().map_or(20, |a| a.parse().expect("STEPS"));
-    let side = (particles / 6.0).sqrt();
+    let Args {
+        particles,
+        steps,
+        threads,
+    } = common::parse_plain();
+    threads.apply();
+    let side = (particles / defaults::PLASMA_DENSITY).sqrt();
     let before = rss_kib();
     let mut species = SpeciesTable::new();
     let s = species.add(Species::new("fluid"));
     let mut sim = Simulation::builder()
         .domain(Domain::periodic(side, side).unwrap())
         .species(species)
-        .interactions(InteractionMatrix::uniform(PairParams::new(25.0, 45.0)))
-        .fill(s, 6.0)
-        .dt(0.01)
+        .interactions(InteractionMatrix::uniform(PairParams::new(
+            defaults::REPULSION_A,
+            defaults::PLASMA_GAMMA,
+        )))
+        .fill(s, defaults::PLASMA_DENSITY)
+        .dt(defaults::DT)
         .seed(1)
         .build()
         .unwrap();

@@ -18,54 +18,63 @@ mod common;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use common::legacy::{Progress, ProgressObserver};
+use clap::Parser;
+use common::{Bar, ProgressObserver, Threads};
 use dpd_rbc::output::{Format, OutputSpec, Writer};
 use dpd_rbc::scene::Scene;
 
+/// Runs a scene file (TOML, or JSON for a .json file) and writes what its [output] table asks
+/// for: XYZ, VTK and CSV frames, and a checkpoint at the end if asked.
+#[derive(Parser, Debug)]
+#[command(name = "run_scene")]
+struct Args {
+    /// The scene file (TOML, or JSON for a .json file)
+    #[arg(value_name = "SCENE")]
+    scene: PathBuf,
+    /// Output folder (created) [default: out/<scene file name>, out/deflation_scene for a
+    /// [deflation] scene]
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Steps to run, >= 0 (0 writes the first frame only) [default: the scene's [output]
+    /// steps, else 1000]
+    #[arg(long, value_name = "N", value_parser = common::whole)]
+    steps: Option<u64>,
+    /// Continue from this checkpoint instead of building the scene (the scene file still says
+    /// what to write)
+    #[arg(long, value_name = "CHECKPOINT")]
+    resume: Option<PathBuf>,
+    /// No progress display or summary
+    #[arg(long)]
+    quiet: bool,
+    #[command(flatten)]
+    threads: Threads,
+}
+
 fn main() {
     if let Err(e) = run() {
-        eprintln!("error: {e}");
-        std::process::exit(1);
+        common::fail(e);
     }
 }
 
 fn run() -> dpd_rbc::Result<()> {
-    let mut path = None;
-    let mut out = None;
-    let mut steps = None;
-    let mut quiet = false;
-    let mut resume = None;
-    let mut args = std::env::args().skip(1);
-    while let Some(a) = args.next() {
-        match a.as_str() {
-            "--out" => out = args.next().map(PathBuf::from),
-            "--steps" => steps = args.next().and_then(|s| s.parse::<u64>().ok()),
-            "--quiet" => quiet = true,
-            "--resume" => resume = args.next().map(PathBuf::from),
-            "--threads" => {
-                let v = args.next().unwrap_or_default();
-                let n = v.parse::<usize>().unwrap_or_else(|_| {
-                    eprintln!("--threads: cannot parse `{v}`");
-                    std::process::exit(2);
-                });
-                dpd_rbc::parallel::set_thread_count(n)?;
-            }
-            s if s.starts_with("--") => {
-                eprintln!("unknown option {s}");
-                std::process::exit(2);
-            }
-            s => path = Some(PathBuf::from(s)),
-        }
-    }
-    let Some(path) = path else {
-        eprintln!(
-            "usage: run_scene SCENE.toml [--out DIR] [--steps N] [--resume CHECKPOINT] [--threads N] \
-             [--quiet]"
-        );
-        std::process::exit(2);
-    };
+    let Args {
+        scene: path,
+        out,
+        steps,
+        resume,
+        quiet,
+        threads,
+    } = common::parse_plain();
+    threads.apply();
     let scene = Scene::from_file(&path)?;
     if let (Some(protocol), None) = (&scene.deflation, &scene.domain) {
+        if steps.is_some() || resume.is_some() {
+            common::refuse::<Args>(format!(
+                "--steps and --resume do not apply to `{}`: a [deflation] scene runs its \
+                 shape optimisation, not steps",
+                path.display()
+            ));
+        }
         return run_deflation(protocol, out.as_deref(), quiet);
     }
     let mut spec = scene.output.clone().unwrap_or(OutputSpec {
@@ -110,7 +119,7 @@ fn run() -> dpd_rbc::Result<()> {
     writer.write_frame(&sim)?;
     let t1 = Instant::now();
     let mut bar = ProgressObserver::new(
-        Progress::new("steps", spec.steps as f64, !quiet),
+        Bar::new("steps", spec.steps as f64, !quiet),
         sim.step_count(),
         (spec.steps / 200).max(1),
     );

@@ -16,7 +16,9 @@
 
 mod common;
 
-use common::legacy::{Args, Series, fail, svg_plot};
+use clap::Parser;
+use common::{Common, Series, chart, fail, finite};
+use dpd_rbc::defaults;
 use dpd_rbc::forces::ExternalForce;
 use dpd_rbc::observe::BlockAverage;
 use dpd_rbc::prelude::*;
@@ -25,6 +27,56 @@ use dpd_rbc::presets::{deflated_shape, fluids};
 /// Plasma at rest around the cell: a periodic box this large (`r_c`) keeps the stretched cell
 /// (up to about 12 r_c) well away from its images.
 const BOX: (f64, f64) = (28.0, 16.0);
+
+/// Optical-tweezer stretching of the paper's cell: two groups of beads at the ends of its long
+/// axis pulled apart with +-F in plasma at rest.
+#[derive(Parser, Debug)]
+#[command(name = "stretch")]
+struct Args {
+    /// The force ramp: total force per group, comma-separated (kT / r_c)
+    #[arg(long, value_name = "F1,F2,..", value_delimiter = ',',
+          default_values_t = [0.0, 25.0, 50.0, 100.0, 200.0, 400.0], value_parser = finite)]
+    forces: Vec<f64>,
+    /// Beads per group, 1 to half the ring's beads
+    #[arg(long, value_name = "N", default_value_t = 4, value_parser = group)]
+    group: usize,
+    /// Steps at each force before sampling
+    #[arg(long, value_name = "STEPS", default_value_t = 1500)]
+    equilibrate: u64,
+    /// Sampled steps at each force (the diameters every 10), >= 10
+    #[arg(long, value_name = "STEPS", default_value_t = 3000, value_parser = sampled_steps)]
+    steps: u64,
+    /// Random seed
+    #[arg(long, value_name = "S", default_value_t = 1)]
+    seed: u64,
+    #[command(flatten)]
+    common: Common,
+}
+
+/// A group size: at least one bead, and the two groups (the ends of the ring) must not share
+/// beads.
+fn group(s: &str) -> Result<usize, String> {
+    let n = common::count(s, 1)?;
+    if n <= defaults::BEADS / 2 {
+        Ok(n)
+    } else {
+        Err(format!(
+            "must be at most {} (half the ring's {} beads)",
+            defaults::BEADS / 2,
+            defaults::BEADS
+        ))
+    }
+}
+
+/// Sampled steps: at least one sample of the diameters (every 10 steps).
+fn sampled_steps(s: &str) -> Result<u64, String> {
+    let n = common::steps(s)?;
+    if n >= 10 {
+        Ok(n)
+    } else {
+        Err("must be >= 10 (the diameters are sampled every 10 steps)".into())
+    }
+}
 
 /// Diameters of a bead ring along x (axial) and y (transverse), `r_c`.
 fn diameters(beads: &[Vector]) -> (f64, f64) {
@@ -39,38 +91,37 @@ fn diameters(beads: &[Vector]) -> (f64, f64) {
 }
 
 fn main() {
-    let args = Args::parse(&["json"]);
-    let forces: Vec<f64> = args
-        .get::<String>("forces", "0,25,50,100,200,400".into())
-        .split(',')
-        .map(|f| {
-            f.trim()
-                .parse()
-                .unwrap_or_else(|_| fail(format!("--forces: `{f}` is not a number")))
-        })
-        .collect();
-    let group: usize = args.get("group", 4);
-    let equilibrate: u64 = args.get("equilibrate", 1500);
-    let steps: u64 = args.get("steps", 3000);
-    let seed: u64 = args.get("seed", 1);
-    let json = args.flag("json");
-    args.apply_threads();
-    let out = args.out_dir("stretch");
-    args.reject_unknown();
-    if forces.iter().any(|f| !f.is_finite()) || group == 0 || steps == 0 {
-        fail("--forces must be finite, --group and --steps at least 1");
-    }
+    let args: Args = common::parse("out/stretch");
+    let Args {
+        forces,
+        group,
+        equilibrate,
+        steps,
+        seed,
+        ..
+    } = args;
+    let json = args.common.json;
+    args.common.apply_threads();
+    let out = args.common.out_dir();
 
     let run = || -> dpd_rbc::Result<Vec<(f64, BlockAverage, BlockAverage)>> {
-        let (species, s, m) = fluids(25.0, 45.0, 5.0, None)?;
-        let shape = deflated_shape(0.65, 80)?;
+        let (species, s, m) = fluids(
+            defaults::REPULSION_A,
+            defaults::PLASMA_GAMMA,
+            defaults::VISCOSITY_RATIO,
+            None,
+        )?;
+        let shape = deflated_shape(defaults::REDUCED_AREA, defaults::BEADS)?;
         let centre = Vector::new(0.5 * BOX.0, 0.5 * BOX.1);
         let mut sim = Simulation::builder()
             .domain(Domain::periodic(BOX.0, BOX.1)?)
             .species(species)
             .interactions(m)
-            .fill(s.plasma, 6.0)
-            .cell(CellConfig::new(shape, centre, s.membrane).with_cytosol(s.cytosol, 6.0))
+            .fill(s.plasma, defaults::PLASMA_DENSITY)
+            .cell(
+                CellConfig::new(shape, centre, s.membrane)
+                    .with_cytosol(s.cytosol, defaults::PLASMA_DENSITY),
+            )
             .force(ExternalForce::new())
             .seed(seed)
             .build()?;
@@ -124,7 +175,6 @@ fn main() {
         (axial[2] - axial[0]) / (predicted - axial[0])
     });
 
-    std::fs::create_dir_all(&out).unwrap_or_else(|e| fail(e));
     let mut csv = String::from("force,axial,axial_err,transverse,transverse_err\n");
     for k in 0..rows.len() {
         csv += &format!(
@@ -139,7 +189,7 @@ fn main() {
         .copied()
         .zip(transverse.iter().copied())
         .collect();
-    svg_plot(
+    chart(
         &out.join("stretch.svg"),
         "Stretching the red cell (2-D)",
         "force per group F (kT / r_c)",
