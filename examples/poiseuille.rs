@@ -100,8 +100,21 @@ struct Args {
     common: Common,
 }
 
+/// Refuses --gamma 0 without --force: the kinetic-theory viscosity that turns the mean
+/// velocity into a force is infinite at gamma = 0.
+fn check(args: &Args) -> Result<(), clap::Error> {
+    if args.force.is_none() && args.gamma == 0.0 {
+        return Err(common::conflict::<Args>(
+            "--gamma 0 needs --force: the kinetic-theory viscosity that turns --mean-velocity \
+             into a force is infinite at gamma = 0",
+        ));
+    }
+    Ok(())
+}
+
 fn main() {
     let args: Args = common::parse("out/poiseuille");
+    check(&args).unwrap_or_else(|e| e.exit());
     args.common.apply_threads();
     let Args {
         height,
@@ -124,12 +137,6 @@ fn main() {
     } = args;
     let json = args.common.json;
     let quiet = args.quiet || json;
-    if force.is_none() && gamma == 0.0 {
-        common::refuse::<Args>(
-            "--gamma 0 needs --force: the kinetic-theory viscosity that turns --mean-velocity \
-             into a force is infinite at gamma = 0",
-        );
-    }
     let out = args.common.out_dir();
 
     let eta_kinetic =

@@ -30,7 +30,7 @@ use std::io::Write;
 use std::path::Path;
 
 use clap::Parser;
-use common::{Bar, COLORS, Common, fail, finite, non_negative, positive, refuse, text_style};
+use common::{Bar, COLORS, Common, fail, finite, non_negative, positive, text_style};
 use dpd_rbc::cells::rotation::{KellerSkalak2d, RotationSummary, RotationTracker};
 use dpd_rbc::observe::{CellRotation, ChannelProfile, RingShape, Schedule};
 use dpd_rbc::presets::ShearCell;
@@ -116,8 +116,34 @@ const EVERY: u64 = 20;
 
 /// Steps of a run of `strains` strains.
 fn run_steps(scene: &ShearCell, strains: f64) -> u64 {
-    let total_time = strains / scene.shear_rate;
-    (total_time / scene.dt).round() as u64
+    steps_for(strains, scene.shear_rate, scene.dt)
+}
+
+/// Steps of a run of `strains` strains at `shear_rate` with time step `dt`.
+fn steps_for(strains: f64, shear_rate: f64, dt: f64) -> u64 {
+    let total_time = strains / shear_rate;
+    (total_time / dt).round() as u64
+}
+
+/// Refuses a run too short for two samples of the cell (the shortest run of a sweep is the
+/// one at its highest shear rate).
+fn check(args: &Args) -> Result<(), clap::Error> {
+    let fastest = if args.sweep {
+        args.rates.iter().copied().fold(f64::MIN, f64::max)
+    } else {
+        args.shear_rate
+    };
+    let steps = steps_for(args.strains, fastest, args.dt);
+    if steps < 2 * EVERY {
+        return Err(common::conflict::<Args>(format!(
+            "--strains {} at shear rate {fastest} and --dt {} is {steps} steps; a run needs at \
+             least {} (two samples of the cell)",
+            args.strains,
+            args.dt,
+            2 * EVERY
+        )));
+    }
+    Ok(())
 }
 
 struct RunResult {
@@ -189,6 +215,7 @@ fn run(scene: &ShearCell, strains: f64, quiet: bool) -> RunResult {
 
 fn main() {
     let args: Args = common::parse("out/shear");
+    check(&args).unwrap_or_else(|e| e.exit());
     args.common.apply_threads();
     let d = ShearCell::default();
     let scene = ShearCell {
@@ -214,26 +241,6 @@ fn main() {
     let (rates, ratios) = (args.rates.clone(), args.ratios.clone());
     let json = args.common.json;
     let quiet = args.quiet || json || sweep;
-    // Every run must sample the cell at least twice; the shortest is the one at the highest
-    // shear rate.
-    let fastest = if sweep {
-        rates.iter().copied().fold(f64::MIN, f64::max)
-    } else {
-        scene.shear_rate
-    };
-    let shortest = ShearCell {
-        shear_rate: fastest,
-        ..scene.clone()
-    };
-    if run_steps(&shortest, strains) < 2 * EVERY {
-        refuse::<Args>(format!(
-            "--strains {strains} at shear rate {fastest} and --dt {} is {} steps; a run needs \
-             at least {} (two samples of the cell)",
-            scene.dt,
-            run_steps(&shortest, strains),
-            2 * EVERY
-        ));
-    }
     let out = args.common.out_dir();
 
     if sweep {

@@ -24,7 +24,7 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use clap::Parser;
-use common::{Series, chart, fail, positive, refuse};
+use common::{Series, chart, fail, positive};
 use dpd_rbc::defaults;
 use dpd_rbc::effects::Stage;
 use dpd_rbc::prelude::*;
@@ -149,8 +149,19 @@ fn ceiling_now(copies: usize, iterations: u64, seed: f64) -> f64 {
     copies as f64 * alone / s.elapsed().as_secs_f64()
 }
 
+/// Refuses a --threads list that is not two counts.
+fn check(args: &Args) -> Result<(), clap::Error> {
+    if args.threads.len() != 2 {
+        return Err(common::conflict::<Args>(
+            "--threads takes two thread counts >= 1, e.g. 1,2",
+        ));
+    }
+    Ok(())
+}
+
 fn main() {
     let args: Args = common::parse("out/thread_scaling");
+    check(&args).unwrap_or_else(|e| e.exit());
     let Args {
         sizes,
         threads: t,
@@ -159,9 +170,6 @@ fn main() {
         json,
         ..
     } = args;
-    if t.len() != 2 {
-        refuse::<Args>("--threads takes two thread counts >= 1, e.g. 1,2");
-    }
     let out = common::create_dir(&args.out);
     // The larger count is the global pool, stepped from outside it as a program would; the
     // smaller one a pool of its own.

@@ -4,8 +4,6 @@
 //! written as SVG (plotters).
 #![allow(dead_code)]
 
-pub mod legacy;
-
 use std::path::{Path, PathBuf};
 
 use clap::CommandFactory;
@@ -94,12 +92,15 @@ fn command<T: CommandFactory>() -> clap::Command {
     T::command().mut_args(|a| a.allow_negative_numbers(true))
 }
 
-/// Refuses a combination of flags that the value parsers cannot see alone (a run that cannot
-/// end, say), with clap's formatting and exit code 2.
+/// A refusal of a combination of flags that the value parsers cannot see alone (a run that
+/// cannot end, say), formatted by clap like its own errors (exit code 2).
+pub fn conflict<T: CommandFactory>(message: impl std::fmt::Display) -> clap::Error {
+    command::<T>().error(ErrorKind::ArgumentConflict, message)
+}
+
+/// Exits with [`conflict`]'s message.
 pub fn refuse<T: CommandFactory>(message: impl std::fmt::Display) -> ! {
-    T::command()
-        .error(ErrorKind::ArgumentConflict, message)
-        .exit()
+    conflict::<T>(message).exit()
 }
 
 /// Sizes the global thread pool; without `threads` rayon honours `RAYON_NUM_THREADS`.
