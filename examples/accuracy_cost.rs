@@ -630,3 +630,28 @@ fn main() {
         );
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::Args;
+    use crate::common::{assert_refused, test_parse};
+    use clap::CommandFactory;
+
+    fn parse(argv: &[&str]) -> clap::error::Result<Args> {
+        test_parse("out/accuracy_cost", argv)
+    }
+
+    #[test]
+    fn flags_are_consistent() {
+        Args::command().debug_assert();
+    }
+
+    #[test]
+    fn defaults_and_refusals() {
+        let a = parse(&["--quick"]).unwrap();
+        assert!(a.quick && !a.quiet);
+        assert_eq!(a.seed, 1);
+        assert_refused(parse(&["--seed", "-1"]), "--seed");
+        assert_refused(parse(&["--quick", "1"]), "1");
+    }
+}

@@ -212,3 +212,48 @@ fn main() {
         );
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::Args;
+    use crate::common::{assert_refused, test_parse};
+    use clap::CommandFactory;
+    use dpd_rbc::defaults;
+
+    fn parse(argv: &[&str]) -> clap::error::Result<Args> {
+        test_parse("out/couette", argv)
+    }
+
+    #[test]
+    fn flags_are_consistent() {
+        Args::command().debug_assert();
+    }
+
+    #[test]
+    fn defaults_are_the_librarys() {
+        let a = parse(&[]).unwrap();
+        assert_eq!(
+            (a.density, a.a, a.gamma, a.thickness, a.dt),
+            (
+                defaults::PLASMA_DENSITY,
+                defaults::REPULSION_A,
+                defaults::PLASMA_GAMMA,
+                defaults::WALL_THICKNESS,
+                defaults::DT
+            )
+        );
+        assert_eq!((a.height, a.length, a.wall_speed), (10.0, 20.0, 1.0));
+        assert_eq!((a.equilibrate, a.steps, a.seed), (3000, 6000, 1));
+    }
+
+    #[test]
+    fn bad_values_are_refused_naming_the_flag() {
+        assert_refused(parse(&["--steps", "0"]), "--steps");
+        assert_refused(parse(&["--dt", "-0.01"]), "--dt");
+        assert_refused(parse(&["--density", "0"]), "--density");
+        assert_refused(parse(&["--height", "-1"]), "--height");
+        assert_refused(parse(&["--thickness", "0"]), "--thickness");
+        assert_refused(parse(&["--wall-speed", "nan"]), "--wall-speed");
+        assert_refused(parse(&["--equilibrate", "-5"]), "--equilibrate");
+    }
+}

@@ -375,3 +375,28 @@ fn main() -> dpd_rbc::Result<()> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::Args;
+    use crate::common::{assert_refused, test_parse};
+    use clap::CommandFactory;
+
+    fn parse(argv: &[&str]) -> clap::error::Result<Args> {
+        test_parse("out/custom_energy", argv)
+    }
+
+    #[test]
+    fn flags_are_consistent() {
+        Args::command().debug_assert();
+    }
+
+    #[test]
+    fn defaults_and_refusals() {
+        let a = parse(&[]).unwrap();
+        assert_eq!(a.steps, 2000);
+        assert!(!a.common.json);
+        assert_refused(parse(&["--steps", "-1"]), "--steps");
+        assert_refused(parse(&["--steps"]), "--steps");
+    }
+}

@@ -179,3 +179,30 @@ fn main() {
         common::fail(e);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::Args;
+    use crate::common::{assert_refused, test_parse};
+    use clap::CommandFactory;
+    use dpd_rbc::defaults;
+
+    fn parse(argv: &[&str]) -> clap::error::Result<Args> {
+        test_parse("out/deflation", argv)
+    }
+
+    #[test]
+    fn flags_are_consistent() {
+        Args::command().debug_assert();
+    }
+
+    #[test]
+    fn defaults_and_refusals() {
+        let a = parse(&[]).unwrap();
+        assert_eq!(a.beads, defaults::BEADS);
+        assert_eq!(a.common.out, std::path::PathBuf::from("out/deflation"));
+        assert_refused(parse(&["--beads", "2"]), "--beads");
+        assert_refused(parse(&["--beads", "-80"]), "--beads");
+        assert_refused(parse(&["--threads", "x"]), "--threads");
+    }
+}

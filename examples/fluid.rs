@@ -183,3 +183,51 @@ fn main() {
         );
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::Args;
+    use crate::common::{assert_refused, test_parse};
+    use clap::CommandFactory;
+    use dpd_rbc::defaults;
+
+    fn parse(argv: &[&str]) -> clap::error::Result<Args> {
+        test_parse("out/fluid", argv)
+    }
+
+    #[test]
+    fn flags_are_consistent() {
+        Args::command().debug_assert();
+    }
+
+    #[test]
+    fn defaults_are_the_librarys() {
+        let a = parse(&[]).unwrap();
+        assert_eq!(
+            (a.density, a.a, a.gamma, a.kt, a.dt, a.lambda),
+            (
+                defaults::PLASMA_DENSITY,
+                defaults::REPULSION_A,
+                defaults::PLASMA_GAMMA,
+                defaults::KT,
+                defaults::DT,
+                defaults::LAMBDA
+            )
+        );
+        assert_eq!((a.equilibrate, a.steps, a.seed), (1000, 5000, 1));
+        assert_eq!(a.common.out, std::path::PathBuf::from("out/fluid"));
+    }
+
+    #[test]
+    fn bad_values_are_refused_naming_the_flag() {
+        assert_refused(parse(&["--steps", "0"]), "--steps");
+        assert_refused(parse(&["--dt", "-0.01"]), "--dt");
+        assert_refused(parse(&["--dt", "inf"]), "--dt");
+        assert_refused(parse(&["--density", "0"]), "--density");
+        assert_refused(parse(&["--lambda", "1.5"]), "--lambda");
+        assert_refused(parse(&["--gamma", "-1"]), "--gamma");
+        assert_refused(parse(&["--threads", "0"]), "--threads");
+        assert_refused(parse(&["--bogus"]), "--bogus");
+        assert_refused(parse(&["--out"]), "--out");
+    }
+}

@@ -86,3 +86,36 @@ fn main() {
         (stepped - before) * 1024.0 / n
     );
 }
+
+#[cfg(test)]
+mod tests {
+    use super::Args;
+    use crate::common::{assert_refused, test_parse_plain};
+    use clap::CommandFactory;
+
+    fn parse(argv: &[&str]) -> clap::error::Result<Args> {
+        test_parse_plain(argv)
+    }
+
+    #[test]
+    fn flags_are_consistent() {
+        Args::command().debug_assert();
+    }
+
+    #[test]
+    fn defaults_and_refusals() {
+        let a = parse(&[]).unwrap();
+        assert_eq!(
+            (a.particles, a.steps, a.threads.threads),
+            (600_000.0, 20, None)
+        );
+        let a = parse(&["2400", "5", "--threads", "2"]).unwrap();
+        assert_eq!(
+            (a.particles, a.steps, a.threads.threads),
+            (2400.0, 5, Some(2))
+        );
+        assert_refused(parse(&["2400", "0"]), "STEPS");
+        assert_refused(parse(&["10"]), "PARTICLES");
+        assert_refused(parse(&["--threads", "0"]), "--threads");
+    }
+}

@@ -352,3 +352,45 @@ fn write_svg(
         Ok(())
     });
 }
+
+#[cfg(test)]
+mod tests {
+    use super::Args;
+    use crate::common::{assert_refused, test_parse};
+    use clap::CommandFactory;
+    use dpd_rbc::presets::ChannelCell;
+
+    fn parse(argv: &[&str]) -> clap::error::Result<Args> {
+        test_parse("out/parachute", argv)
+    }
+
+    #[test]
+    fn flags_are_consistent() {
+        Args::command().debug_assert();
+    }
+
+    #[test]
+    fn defaults_are_the_presets() {
+        let a = parse(&[]).unwrap();
+        let d = ChannelCell::default();
+        assert_eq!(
+            (a.offset, a.mean_velocity, a.viscosity_ratio, a.dt, a.seed),
+            (d.offset, d.mean_velocity, d.viscosity_ratio, d.dt, d.seed)
+        );
+        assert_eq!((a.travel, a.substeps), (None, None));
+        assert_eq!((a.clearance, a.snapshot_every), (0.3, 5.0));
+    }
+
+    #[test]
+    fn runs_that_cannot_end_and_bad_values_are_refused() {
+        assert_refused(parse(&["--mean-velocity", "0"]), "--mean-velocity");
+        assert_refused(parse(&["--mean-velocity", "-1"]), "--mean-velocity");
+        assert_refused(parse(&["--travel", "0"]), "--travel");
+        assert_refused(parse(&["--snapshot-every", "0"]), "--snapshot-every");
+        assert_refused(parse(&["--substeps", "0"]), "--substeps");
+        assert_refused(parse(&["--viscosity-ratio", "0"]), "--viscosity-ratio");
+        assert_refused(parse(&["--dt", "0"]), "--dt");
+        assert_refused(parse(&["--offset", "inf"]), "--offset");
+        assert!(parse(&["--offset", "-1.0"]).is_ok());
+    }
+}

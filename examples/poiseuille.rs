@@ -402,3 +402,66 @@ fn main() {
         );
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::Args;
+    use crate::common::{assert_refused, test_parse};
+    use clap::CommandFactory;
+    use dpd_rbc::defaults;
+
+    fn parse(argv: &[&str]) -> clap::error::Result<Args> {
+        test_parse("out/poiseuille", argv)
+    }
+
+    #[test]
+    fn flags_are_consistent() {
+        Args::command().debug_assert();
+    }
+
+    fn checked(argv: &[&str]) -> clap::error::Result<Args> {
+        parse(argv).and_then(|a| super::check(&a).map(|()| a))
+    }
+
+    #[test]
+    fn defaults_are_the_librarys() {
+        let a = checked(&[]).unwrap();
+        assert_eq!(
+            (a.density, a.a, a.gamma, a.thickness, a.dt),
+            (
+                defaults::PLASMA_DENSITY,
+                defaults::REPULSION_A,
+                defaults::PLASMA_GAMMA,
+                defaults::WALL_THICKNESS,
+                defaults::DT
+            )
+        );
+        assert_eq!((a.height, a.length, a.mass), (10.0, 40.0, 1.0));
+        assert_eq!(
+            (a.force, a.mean_velocity, a.wall_density),
+            (None, None, None)
+        );
+        assert_eq!((a.equilibrate, a.steps, a.seed), (5000, 10000, 1));
+    }
+
+    #[test]
+    fn bad_values_and_combinations_are_refused_naming_the_flag() {
+        assert_refused(checked(&["--density", "0"]), "--density");
+        assert_refused(checked(&["--dt", "-0.01"]), "--dt");
+        assert_refused(checked(&["--steps", "0"]), "--steps");
+        assert_refused(checked(&["--mass", "0"]), "--mass");
+        assert_refused(checked(&["--wall-density", "0"]), "--wall-density");
+        assert_refused(
+            checked(&["--force", "1", "--mean-velocity", "1"]),
+            "--force",
+        );
+        assert_refused(
+            checked(&["--reverse", "--adaptive-wall-force"]),
+            "--reverse",
+        );
+        assert_refused(checked(&["--reverse", "--thickness", "2"]), "--reverse");
+        assert_refused(checked(&["--gamma", "0"]), "--gamma");
+        assert!(checked(&["--gamma", "0", "--force", "0.1"]).is_ok());
+        assert!(checked(&["--reverse", "--mean-velocity", "-1"]).is_ok());
+    }
+}

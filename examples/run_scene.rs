@@ -206,3 +206,33 @@ fn write(path: &std::path::Path, text: &str) -> dpd_rbc::Result<()> {
         reason: e.to_string(),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::Args;
+    use crate::common::{assert_refused, test_parse_plain};
+    use clap::CommandFactory;
+
+    fn parse(argv: &[&str]) -> clap::error::Result<Args> {
+        test_parse_plain(argv)
+    }
+
+    #[test]
+    fn flags_are_consistent() {
+        Args::command().debug_assert();
+    }
+
+    #[test]
+    fn refusals() {
+        let a = parse(&["scene.toml"]).unwrap();
+        assert_eq!((a.steps, a.out, a.resume), (None, None, None));
+        assert_eq!(
+            parse(&["scene.toml", "--steps", "0"]).unwrap().steps,
+            Some(0)
+        );
+        assert_refused(parse(&["scene.toml", "--steps", "-5"]), "--steps");
+        assert_refused(parse(&["scene.toml", "--steps", "abc"]), "--steps");
+        assert_refused(parse(&["scene.toml", "--out"]), "--out");
+        assert_refused(parse(&[]), "<SCENE>");
+    }
+}

@@ -524,3 +524,75 @@ fn write_phase_diagram(path: &Path, rows: &[(f64, f64, RotationSummary)], nu: f6
         Ok(())
     });
 }
+
+#[cfg(test)]
+mod tests {
+    use super::Args;
+    use crate::common::{assert_refused, test_parse};
+    use clap::CommandFactory;
+    use dpd_rbc::presets::ShearCell;
+
+    fn parse(argv: &[&str]) -> clap::error::Result<Args> {
+        test_parse("out/shear", argv)
+    }
+
+    #[test]
+    fn flags_are_consistent() {
+        Args::command().debug_assert();
+    }
+
+    fn checked(argv: &[&str]) -> clap::error::Result<Args> {
+        parse(argv).and_then(|a| super::check(&a).map(|()| a))
+    }
+
+    #[test]
+    fn defaults_are_the_presets() {
+        let a = checked(&[]).unwrap();
+        let d = ShearCell::default();
+        assert_eq!(
+            (
+                a.shear_rate,
+                a.viscosity_ratio,
+                a.reduced_area,
+                a.height,
+                a.length,
+                a.dt
+            ),
+            (
+                d.shear_rate,
+                d.viscosity_ratio,
+                d.reduced_area,
+                d.height,
+                d.length,
+                d.dt
+            )
+        );
+        assert_eq!(a.orientation.to_radians(), d.orientation_rad);
+        assert_eq!(
+            (a.gamma, a.membrane_fluid_gamma),
+            (d.gamma, d.membrane_fluid_gamma)
+        );
+        assert_eq!(a.spring_stiffness, d.membrane.k_spring);
+        assert_eq!(a.strains, 20.0);
+        assert_eq!(a.rates, [0.05, 0.1, 0.2, 0.4]);
+        assert_eq!(a.ratios, [1.0, 3.0, 5.0, 10.0]);
+    }
+
+    #[test]
+    fn runs_that_cannot_end_and_bad_values_are_refused() {
+        assert_refused(checked(&["--shear-rate", "0"]), "--shear-rate");
+        assert_refused(checked(&["--shear-rate", "-0.1"]), "--shear-rate");
+        assert_refused(checked(&["--sweep", "--rates", "0.1,0"]), "--rates");
+        assert_refused(checked(&["--strains", "0"]), "--strains");
+        assert_refused(checked(&["--strains", "0.01"]), "--strains");
+        assert_refused(checked(&["--reduced-area", "0.2"]), "--reduced-area");
+        assert_refused(checked(&["--spring-stiffness", "0"]), "--spring-stiffness");
+        assert_refused(
+            checked(&["--membrane-cytosol-gamma", "0"]),
+            "--membrane-cytosol-gamma",
+        );
+        assert_refused(checked(&["--ratios", "1,2"]), "--sweep");
+        let a = checked(&["--sweep", "--rates", "0.1,0.3"]).unwrap();
+        assert_eq!(a.rates, [0.1, 0.3]);
+    }
+}

@@ -34,7 +34,8 @@ const BOX: (f64, f64) = (28.0, 16.0);
 #[command(name = "stretch")]
 struct Args {
     /// The force ramp: total force per group, comma-separated (kT / r_c)
-    #[arg(long, value_name = "F1,F2,..", value_delimiter = ',',
+    // Hyphen values: a list such as `-5,5` is a value, not a flag.
+    #[arg(long, value_name = "F1,F2,..", value_delimiter = ',', allow_hyphen_values = true,
           default_values_t = [0.0, 25.0, 50.0, 100.0, 200.0, 400.0], value_parser = finite)]
     forces: Vec<f64>,
     /// Beads per group, 1 to half the ring's beads
@@ -239,5 +240,36 @@ fn main() {
             );
         }
         println!("wrote {}", out.display());
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Args;
+    use crate::common::{assert_refused, test_parse};
+    use clap::CommandFactory;
+
+    fn parse(argv: &[&str]) -> clap::error::Result<Args> {
+        test_parse("out/stretch", argv)
+    }
+
+    #[test]
+    fn flags_are_consistent() {
+        Args::command().debug_assert();
+    }
+
+    #[test]
+    fn defaults_and_refusals() {
+        let a = parse(&[]).unwrap();
+        assert_eq!(a.forces, [0.0, 25.0, 50.0, 100.0, 200.0, 400.0]);
+        assert_eq!(
+            (a.group, a.equilibrate, a.steps, a.seed),
+            (4, 1500, 3000, 1)
+        );
+        assert_refused(parse(&["--forces", "0,inf"]), "--forces");
+        assert_refused(parse(&["--group", "0"]), "--group");
+        assert_refused(parse(&["--group", "41"]), "--group");
+        assert_refused(parse(&["--steps", "5"]), "--steps");
+        assert_eq!(parse(&["--forces", "-5,5"]).unwrap().forces, [-5.0, 5.0]);
     }
 }

@@ -374,3 +374,38 @@ fn main() {
         println!("wrote {} and {}", csv_path.display(), svg_path.display());
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::Args;
+    use crate::common::{assert_refused, test_parse};
+    use clap::CommandFactory;
+
+    fn parse(argv: &[&str]) -> clap::error::Result<Args> {
+        test_parse("out/thread_scaling", argv)
+    }
+
+    #[test]
+    fn flags_are_consistent() {
+        Args::command().debug_assert();
+    }
+
+    fn checked(argv: &[&str]) -> clap::error::Result<Args> {
+        parse(argv).and_then(|a| super::check(&a).map(|()| a))
+    }
+
+    #[test]
+    fn defaults_and_refusals() {
+        let a = checked(&[]).unwrap();
+        assert_eq!(a.sizes, [2400, 60000, 600000]);
+        assert_eq!(a.threads, [1, 2]);
+        assert_eq!((a.slice_seconds, a.rounds), (0.25, 12));
+        assert_eq!(a.out, std::path::PathBuf::from("out/thread_scaling"));
+        assert_refused(checked(&["--threads", "1"]), "--threads");
+        assert_refused(checked(&["--threads", "1,2,4"]), "--threads");
+        assert_refused(checked(&["--threads", "0,2"]), "--threads");
+        assert_refused(checked(&["--sizes", "10"]), "--sizes");
+        assert_refused(checked(&["--rounds", "0"]), "--rounds");
+        assert_refused(checked(&["--slice-seconds", "0"]), "--slice-seconds");
+    }
+}

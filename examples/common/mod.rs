@@ -92,6 +92,41 @@ fn command<T: CommandFactory>() -> clap::Command {
     T::command().mut_args(|a| a.allow_negative_numbers(true))
 }
 
+/// For the examples' tests: [`try_parse`] of `argv` after a program name.
+pub fn test_parse<T: clap::Parser>(
+    default_out: &'static str,
+    argv: &[&str],
+) -> clap::error::Result<T> {
+    try_parse(
+        default_out,
+        std::iter::once("example").chain(argv.iter().copied()),
+    )
+}
+
+/// For the examples' tests: [`try_parse_plain`] of `argv` after a program name.
+pub fn test_parse_plain<T: clap::Parser>(argv: &[&str]) -> clap::error::Result<T> {
+    try_parse_plain(std::iter::once("example").chain(argv.iter().copied()))
+}
+
+/// For the examples' tests: panics unless `parsed` is a refusal (of a value, a flag or a
+/// combination) whose message names `flag`.
+pub fn assert_refused<T: std::fmt::Debug>(parsed: clap::error::Result<T>, flag: &str) {
+    match parsed {
+        Ok(t) => panic!("accepted, expected a refusal naming {flag}: {t:?}"),
+        Err(e) => {
+            let kinds = [
+                ErrorKind::ValueValidation,
+                ErrorKind::InvalidValue,
+                ErrorKind::ArgumentConflict,
+                ErrorKind::MissingRequiredArgument,
+                ErrorKind::UnknownArgument,
+            ];
+            assert!(kinds.contains(&e.kind()), "{flag}: {:?}: {e}", e.kind());
+            assert!(e.to_string().contains(flag), "expected {flag} in: {e}");
+        }
+    }
+}
+
 /// A refusal of a combination of flags that the value parsers cannot see alone (a run that
 /// cannot end, say), formatted by clap like its own errors (exit code 2).
 pub fn conflict<T: CommandFactory>(message: impl std::fmt::Display) -> clap::Error {
