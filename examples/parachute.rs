@@ -4,9 +4,8 @@
 //!
 //! ```text
 //! cargo run --release --example parachute -- [--offset DY] [--mean-velocity U] [--travel X]
-//!     [--viscosity-ratio R] [--snapshot-every X] [--substeps N] [--dt DT] [--seed S]
-//!     [--threads N] [--out DIR] [--json]
-//!     [--quiet]
+//!     [--viscosity-ratio R] [--clearance C] [--snapshot-every X] [--substeps N] [--dt DT]
+//!     [--seed S] [--threads N] [--out DIR] [--json] [--quiet]
 //! ```
 //!
 //! `--travel` defaults to 40 um for the centred cell and to 120 um with an `--offset`.
