@@ -20,7 +20,9 @@
 
 mod common;
 
-use common::{Args, Series, fail, svg_plot};
+use clap::Parser;
+use common::{Common, Series, chart, fail, finite};
+use dpd_rbc::defaults;
 use dpd_rbc::forces::ExternalForce;
 use dpd_rbc::observe::BlockAverage;
 use dpd_rbc::prelude::*;
@@ -29,6 +31,63 @@ use dpd_rbc::presets::{deflated_shape, fluids};
 /// Plasma at rest around the cell: a periodic box this large (`r_c`) keeps the stretched cell
 /// (up to about 12 r_c) well away from its images.
 const BOX: (f64, f64) = (28.0, 16.0);
+
+/// Optical-tweezer stretching of the paper's cell: two groups of beads at the ends of its long
+/// axis pulled apart with +-F in plasma at rest.
+#[derive(Parser, Debug)]
+#[command(name = "stretch")]
+struct Args {
+    /// The force ramp: total force per group, comma-separated (kT / r_c)
+    // Hyphen values: a list such as `-5,5` is a value, not a flag.
+    #[arg(long, value_name = "F1,F2,..", value_delimiter = ',', allow_hyphen_values = true,
+          default_values_t = [0.0, 2.0, 4.0, 6.0, 8.0, 16.0, 32.0, 64.0], value_parser = finite)]
+    forces: Vec<f64>,
+    /// Beads per group, 1 to half the ring's beads
+    #[arg(long, value_name = "N", default_value_t = 4, value_parser = group)]
+    group: usize,
+    /// Steps before the ramp, to relax the placed cell
+    #[arg(long, value_name = "STEPS", default_value_t = 3000)]
+    warmup: u64,
+    /// Steps at each force before sampling
+    #[arg(long, value_name = "STEPS", default_value_t = 1500)]
+    equilibrate: u64,
+    /// Sampled steps at each force (the diameters every 10), >= 10
+    #[arg(long, value_name = "STEPS", default_value_t = 4000, value_parser = sampled_steps)]
+    steps: u64,
+    /// The small-force line is fitted through the forces up to this one (kT / r_c)
+    #[arg(long, value_name = "F", default_value_t = 8.0, value_parser = finite)]
+    linear_up_to: f64,
+    /// Random seed
+    #[arg(long, value_name = "S", default_value_t = 1)]
+    seed: u64,
+    #[command(flatten)]
+    common: Common,
+}
+
+/// A group size: at least one bead, and the two groups (the ends of the ring) must not share
+/// beads.
+fn group(s: &str) -> Result<usize, String> {
+    let n = common::count(s, 1)?;
+    if n <= defaults::BEADS / 2 {
+        Ok(n)
+    } else {
+        Err(format!(
+            "must be at most {} (half the ring's {} beads)",
+            defaults::BEADS / 2,
+            defaults::BEADS
+        ))
+    }
+}
+
+/// Sampled steps: at least one sample of the diameters (every 10 steps).
+fn sampled_steps(s: &str) -> Result<u64, String> {
+    let n = common::steps(s)?;
+    if n >= 10 {
+        Ok(n)
+    } else {
+        Err("must be >= 10 (the diameters are sampled every 10 steps)".into())
+    }
+}
 
 /// Diameters of a bead ring (`r_c`) along the line from the centroid of the beads `left` to
 /// that of `right` (axial: the pulling direction in the cell's own frame, which turns with the
@@ -49,40 +108,39 @@ fn diameters(beads: &[Vector], left: &[usize], right: &[usize]) -> (f64, f64) {
 }
 
 fn main() {
-    let args = Args::parse(&["json"]);
-    let forces: Vec<f64> = args
-        .get::<String>("forces", "0,2,4,6,8,16,32,64".into())
-        .split(',')
-        .map(|f| {
-            f.trim()
-                .parse()
-                .unwrap_or_else(|_| fail(format!("--forces: `{f}` is not a number")))
-        })
-        .collect();
-    let group: usize = args.get("group", 4);
-    let warmup: u64 = args.get("warmup", 3000);
-    let equilibrate: u64 = args.get("equilibrate", 1500);
-    let steps: u64 = args.get("steps", 4000);
-    let linear_up_to: f64 = args.get("linear-up-to", 8.0);
-    let seed: u64 = args.get("seed", 1);
-    let json = args.flag("json");
-    args.apply_threads();
-    let out = args.out_dir("stretch");
-    args.reject_unknown();
-    if forces.iter().any(|f| !f.is_finite()) || group == 0 || steps == 0 {
-        fail("--forces must be finite, --group and --steps at least 1");
-    }
+    let args: Args = common::parse("out/stretch");
+    let Args {
+        forces,
+        group,
+        warmup,
+        equilibrate,
+        steps,
+        linear_up_to,
+        seed,
+        ..
+    } = args;
+    let json = args.common.json;
+    args.common.apply_threads();
+    let out = args.common.out_dir();
 
     let run = || -> dpd_rbc::Result<Vec<(f64, BlockAverage, BlockAverage)>> {
-        let (species, s, m) = fluids(25.0, 45.0, 5.0, None)?;
-        let shape = deflated_shape(0.65, 80)?;
+        let (species, s, m) = fluids(
+            defaults::REPULSION_A,
+            defaults::PLASMA_GAMMA,
+            defaults::VISCOSITY_RATIO,
+            None,
+        )?;
+        let shape = deflated_shape(defaults::REDUCED_AREA, defaults::BEADS)?;
         let centre = Vector::new(0.5 * BOX.0, 0.5 * BOX.1);
         let mut sim = Simulation::builder()
             .domain(Domain::periodic(BOX.0, BOX.1)?)
             .species(species)
             .interactions(m)
-            .fill(s.plasma, 6.0)
-            .cell(CellConfig::new(shape, centre, s.membrane).with_cytosol(s.cytosol, 6.0))
+            .fill(s.plasma, defaults::PLASMA_DENSITY)
+            .cell(
+                CellConfig::new(shape, centre, s.membrane)
+                    .with_cytosol(s.cytosol, defaults::PLASMA_DENSITY),
+            )
             .force(ExternalForce::new())
             .seed(seed)
             .build()?;
@@ -160,7 +218,6 @@ fn main() {
     let axial_fit = fit(&axial, &axial_err);
     let transverse_fit = fit(&transverse, &transverse_err);
 
-    std::fs::create_dir_all(&out).unwrap_or_else(|e| fail(e));
     let mut csv = String::from("force,axial,axial_err,transverse,transverse_err\n");
     for k in 0..rows.len() {
         csv += &format!(
@@ -175,7 +232,7 @@ fn main() {
         .copied()
         .zip(transverse.iter().copied())
         .collect();
-    svg_plot(
+    chart(
         &out.join("stretch.svg"),
         "Stretching the red cell (2-D)",
         "force per group F (kT / r_c)",
@@ -225,5 +282,38 @@ fn main() {
             );
         }
         println!("wrote {}", out.display());
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Args;
+    use crate::common::{assert_refused, test_parse};
+    use clap::CommandFactory;
+
+    fn parse(argv: &[&str]) -> clap::error::Result<Args> {
+        test_parse("out/stretch", argv)
+    }
+
+    #[test]
+    fn flags_are_consistent() {
+        Args::command().debug_assert();
+    }
+
+    #[test]
+    fn defaults_and_refusals() {
+        let a = parse(&[]).unwrap();
+        assert_eq!(a.forces, [0.0, 2.0, 4.0, 6.0, 8.0, 16.0, 32.0, 64.0]);
+        assert_eq!(
+            (a.group, a.warmup, a.equilibrate, a.steps, a.seed),
+            (4, 3000, 1500, 4000, 1)
+        );
+        assert_eq!(a.linear_up_to, 8.0);
+        assert_refused(parse(&["--linear-up-to", "nan"]), "--linear-up-to");
+        assert_refused(parse(&["--forces", "0,inf"]), "--forces");
+        assert_refused(parse(&["--group", "0"]), "--group");
+        assert_refused(parse(&["--group", "41"]), "--group");
+        assert_refused(parse(&["--steps", "5"]), "--steps");
+        assert_eq!(parse(&["--forces", "-5,5"]).unwrap().forces, [-5.0, 5.0]);
     }
 }
