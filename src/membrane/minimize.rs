@@ -235,12 +235,12 @@ impl DeflationProtocol {
     /// 1e-3 l0, seed 1.
     pub fn paper() -> Self {
         Self {
-            n_beads: 80,
-            diameter: 6.1,
+            n_beads: crate::defaults::BEADS,
+            diameter: crate::defaults::CELL_DIAMETER,
             kt: 1.0,
-            k_s: 1000.0,
-            k_a: 6000.0,
-            k_b: 50.0,
+            k_s: crate::defaults::K_SPRING,
+            k_a: crate::defaults::K_AREA,
+            k_b: crate::defaults::K_BENDING,
             theta0_rad: 0.0,
             targets: vec![0.85, 0.75, 0.65],
             decrement: 0.01,
