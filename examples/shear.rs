@@ -88,11 +88,11 @@ struct Args {
     sweep: bool,
     /// Shear rates of the sweep, comma-separated, each > 0 (1 / t_DPD)
     #[arg(long, value_name = "G1,G2,..", requires = "sweep", value_delimiter = ',',
-          default_values_t = [0.05, 0.1, 0.2, 0.4], value_parser = positive)]
+          default_value = "0.05,0.1,0.2,0.4", value_parser = positive)]
     rates: Vec<f64>,
     /// Viscosity ratios of the sweep, comma-separated, each > 0
     #[arg(long, value_name = "R1,R2,..", requires = "sweep", value_delimiter = ',',
-          default_values_t = [1.0, 3.0, 5.0, 10.0], value_parser = positive)]
+          default_value = "1,3,5,10", value_parser = positive)]
     ratios: Vec<f64>,
     /// No progress display or snapshot lines
     #[arg(long)]

@@ -36,7 +36,7 @@ struct Args {
     /// The force ramp: total force per group, comma-separated (kT / r_c)
     // Hyphen values: a list such as `-5,5` is a value, not a flag.
     #[arg(long, value_name = "F1,F2,..", value_delimiter = ',', allow_hyphen_values = true,
-          default_values_t = [0.0, 25.0, 50.0, 100.0, 200.0, 400.0], value_parser = finite)]
+          default_value = "0,25,50,100,200,400", value_parser = finite)]
     forces: Vec<f64>,
     /// Beads per group, 1 to half the ring's beads
     #[arg(long, value_name = "N", default_value_t = 4, value_parser = group)]

@@ -36,10 +36,10 @@ use dpd_rbc::prelude::*;
 struct Args {
     /// Particle counts of the fluid boxes, comma-separated, each >= 24 (a box of 2 r_c)
     #[arg(long, value_name = "N1,N2,..", value_delimiter = ',',
-          default_values_t = [2400, 60000, 600000], value_parser = size)]
+          default_value = "2400,60000,600000", value_parser = size)]
     sizes: Vec<usize>,
     /// The two thread counts compared, comma-separated, each >= 1
-    #[arg(long, value_name = "T1,T2", value_delimiter = ',', default_values_t = [1, 2],
+    #[arg(long, value_name = "T1,T2", value_delimiter = ',', default_value = "1,2",
           value_parser = common::threads)]
     threads: Vec<usize>,
     /// Wall time of one slice on one pool (s)

@@ -302,9 +302,12 @@ impl Bar {
         self.bar.suspend(|| eprintln!("{line}"));
     }
 
-    /// Ends the bar, left on screen at its last position.
+    /// Ends the bar, left on screen at its last position, and the line after it.
     pub fn finish(&self) {
         self.bar.abandon();
+        if !self.bar.is_hidden() {
+            eprintln!();
+        }
     }
 }
 
@@ -438,7 +441,8 @@ fn tick(v: f64, decimals: usize) -> String {
 }
 
 /// Writes an x-y chart (title, axis labels, one legend entry per curve in a column right of the
-/// axes) as SVG at `path`. Non-finite points are left out; the y range has 5 % room.
+/// axes) as SVG at `path`. Non-finite points are left out; the x range has 2 % room, the y
+/// range 5 %.
 pub fn chart(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[Series<'_>]) {
     let finite = |p: &&(f64, f64)| p.0.is_finite() && p.1.is_finite();
     let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
@@ -457,8 +461,9 @@ pub fn chart(path: &Path, title: &str, xlabel: &str, ylabel: &str, series: &[Ser
     if y1 <= y0 {
         y1 = y0 + 1.0;
     }
-    let pad = 0.05 * (y1 - y0);
-    let (y0, y1) = (y0 - pad, y1 + pad);
+    // Room for the markers at the ends of the x range too.
+    let (xpad, ypad) = (0.02 * (x1 - x0), 0.05 * (y1 - y0));
+    let (x0, x1, y0, y1) = (x0 - xpad, x1 + xpad, y0 - ypad, y1 + ypad);
     // The legend's column is as wide as the longest name (about 7 px a character).
     let legend = series
         .iter()
