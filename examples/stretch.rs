@@ -40,7 +40,7 @@ struct Args {
     /// The force ramp: total force per group, comma-separated (kT / r_c)
     // Hyphen values: a list such as `-5,5` is a value, not a flag.
     #[arg(long, value_name = "F1,F2,..", value_delimiter = ',', allow_hyphen_values = true,
-          default_values_t = [0.0, 2.0, 4.0, 6.0, 8.0, 16.0, 32.0, 64.0], value_parser = finite)]
+          default_value = "0,2,4,6,8,16,32,64", value_parser = finite)]
     forces: Vec<f64>,
     /// Beads per group, 1 to half the ring's beads
     #[arg(long, value_name = "N", default_value_t = 4, value_parser = group)]
