@@ -240,6 +240,50 @@ pub fn from_bytes_with(
     })
 }
 
+/// A state given in parts (a distributed run's state gathered on one rank), as a checkpoint
+/// would hold it.
+pub(crate) struct StateParts {
+    pub scene: Scene,
+    pub step: u64,
+    pub steps_taken: u64,
+    /// Every particle (any order: the build sorts them).
+    pub particles: Particles,
+    pub cells: Vec<CellState>,
+    pub good: Option<GoodState>,
+    pub sliding_offset: Option<f64>,
+    pub forces: Vec<(String, Option<serde_json::Value>)>,
+    pub boundaries: Vec<(String, Option<serde_json::Value>)>,
+}
+
+/// The simulation of `parts`, rebuilt and checked as a loaded checkpoint is.
+pub(crate) fn assemble(parts: StateParts) -> Result<Simulation> {
+    let StateParts {
+        scene,
+        step,
+        steps_taken,
+        particles,
+        cells,
+        good,
+        sliding_offset,
+        forces,
+        boundaries,
+    } = parts;
+    let payload = Payload {
+        scene,
+        state: State {
+            step,
+            steps_taken,
+            particles,
+            cells,
+            good,
+            sliding_offset,
+        },
+        forces,
+        boundaries,
+    };
+    restore(payload, |b| b)
+}
+
 /// Rebuilds the simulation of a decoded payload.
 fn restore(
     payload: Payload,

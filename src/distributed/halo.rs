@@ -13,6 +13,9 @@ use crate::system::System;
 /// integrator predicts one) the predicted velocity, every float as its IEEE-754 bits.
 const BASE_WORDS: usize = 5;
 
+/// The exchanges of one step with the neighbours: migration, then the halo.
+pub(crate) const EXCHANGES_PER_STEP: usize = 2;
+
 /// This rank's side of the particle traffic.
 pub(crate) struct Halo<C> {
     pub(crate) comm: C,

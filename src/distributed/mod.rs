@@ -21,11 +21,13 @@
 //! Ranks talk through a [`Communicator`]: [`ThreadComm`] (threads of one program, always
 //! available) or, with the `mpi` feature, `MpiComm` (MPI processes started by `mpirun`).
 
+mod collective;
 mod comm;
 mod decomposition;
 mod halo;
 #[cfg(feature = "mpi")]
 mod mpi_comm;
+mod view;
 
 pub use comm::{Communicator, ThreadComm, run_on_threads, thread_ranks};
 pub use decomposition::RankGrid;
@@ -35,9 +37,11 @@ pub use mpi_comm::MpiComm;
 use crate::error::{Error, Result};
 use crate::math::Vector;
 use crate::particles::{ParticleId, SpeciesId};
-use crate::simulation::Simulation;
+use crate::simulation::{Observer, Simulation};
+use collective::StepComm;
 use decomposition::Decomposition;
 use halo::Halo;
+use view::PartStates;
 
 /// Forces and boundaries a distributed run supports (each acts particle by particle, or is the
 /// pair force the halo serves).
@@ -52,8 +56,14 @@ const SUPPORTED_BOUNDARIES: &[&str] = &["wall-bounce-back", "periodic-wrap"];
 /// and the gathers are collective.
 pub struct DistributedSimulation<C: Communicator> {
     sim: Simulation,
-    halo: Halo<C>,
+    halo: Halo<StepComm<C>>,
     grid: RankGrid,
+    /// The parts' states when the run was decomposed (the same on every rank).
+    base: PartStates,
+    /// The last whole-run view (rank 0).
+    view: Option<Simulation>,
+    /// The observers the simulation held: they look at the whole run on rank 0.
+    observers: Vec<Box<dyn Observer>>,
 }
 
 impl<C: Communicator> std::fmt::Debug for DistributedSimulation<C> {
@@ -120,17 +130,35 @@ impl<C: Communicator> DistributedSimulation<C> {
         let layout =
             Decomposition::new(grid, dims, sim.system.domain.periodic_axes(), comm.rank())?;
         let predicted = sim.scene.integrator().needs_prediction();
+        let comm = StepComm::new(comm, layout.neighbours(), halo::EXCHANGES_PER_STEP);
         let mut halo = Halo {
             comm,
             layout,
             predicted,
         };
+        let base = view::part_states(&sim);
+        let observers = std::mem::take(&mut sim.observers);
         {
             use crate::simulation::Exchange;
             // The build placed every particle: keep this rank's.
             halo.drop_halo(&mut sim.system);
         }
-        Ok(Self { sim, halo, grid })
+        Ok(Self {
+            sim,
+            halo,
+            grid,
+            base,
+            observers,
+            view: None,
+        })
+    }
+
+    /// This rank's part of the run saved in the checkpoint `path` (by one process or by
+    /// [`save`](Self::save) of a run on any number of ranks), over the rank grid
+    /// [`RankGrid::for_ranks`] chooses: every rank reads the file. Continuing it gives the
+    /// trajectory of the run that saved it, bit for bit.
+    pub fn load(path: impl AsRef<std::path::Path>, comm: C) -> Result<Self> {
+        Self::new(Simulation::load(path)?, comm)
     }
 
     /// The rank grid.
@@ -156,22 +184,108 @@ impl<C: Communicator> DistributedSimulation<C> {
 
     /// Advances one step on every rank (collective).
     pub fn step(&mut self) -> Result<()> {
-        self.run_steps(1)
+        self.run_steps(1, &mut [])
     }
 
     /// Advances `steps` steps (collective), stopping at the first error.
     pub fn run(&mut self, steps: u64) -> Result<()> {
         self.sim.check_steps(steps)?;
-        self.run_steps(steps)?;
+        self.run_steps(steps, &mut [])?;
         self.sim.check_finished(steps)
     }
 
-    fn run_steps(&mut self, steps: u64) -> Result<()> {
-        let Self { sim, halo, .. } = self;
+    /// Advances `steps` steps (collective), calling after each step every observer that is
+    /// due then with the whole run (rank 0 only; the others skip the call but take part in the
+    /// gather), and each observer's `finish` after the last step, as
+    /// [`Simulation::run_with`] does in one process. Every rank passes the same observers'
+    /// schedules (build the same observers on every rank). An observer's error stops every
+    /// rank.
+    pub fn run_with(&mut self, steps: u64, observers: &mut [&mut dyn Observer]) -> Result<()> {
+        self.sim.check_steps(steps)?;
+        self.run_steps(steps, observers)?;
+        self.sim.check_finished(steps)?;
+        let step = self.sim.system.step;
+        let outcome = match self.global()? {
+            Some(view) => observers.iter_mut().try_for_each(|o| o.finish(view)),
+            None => Ok(()),
+        };
+        self.halo.comm.agree(outcome, step, "observer")
+    }
+
+    /// The whole run as the [`Simulation`] one process would hold now, on rank 0 (`None` on
+    /// the others; collective). Every particle crosses bit for bit; the parts' states are
+    /// combined over the ranks (see the `view` notes in the module docs). The view is a copy:
+    /// changing it changes nothing in the run.
+    pub fn global(&mut self) -> Result<Option<&Simulation>> {
+        let gathered = view::gather_view(&self.sim, &self.base, &mut self.halo.comm);
+        let outcome = gathered.map(|v| self.view = v);
+        let step = self.sim.system.step;
+        self.halo.comm.agree(outcome, step, "gather")?;
+        Ok(self.view.as_ref())
+    }
+
+    /// Saves the whole run to `path` on rank 0, in the file one process writes
+    /// ([`Simulation::save`]): it loads into one process or into any number of ranks
+    /// ([`load`](Self::load)). Collective: every rank returns rank 0's outcome.
+    pub fn save(&mut self, path: impl AsRef<std::path::Path>) -> Result<()> {
+        let written = match self.global()? {
+            Some(view) => view.save(path).map_err(|e| e.to_string()),
+            None => Ok(()),
+        };
+        let status = match &written {
+            Ok(()) => vec![0],
+            Err(e) => std::iter::once(1).chain(e.bytes()).collect(),
+        };
+        let all = self.halo.comm.all_gather(status)?;
+        match all.first().and_then(|s| s.split_first()) {
+            Some((0, _)) | None => Ok(()),
+            Some((_, reason)) => Err(Error::Communication {
+                rank: self.rank(),
+                operation: "save",
+                reason: format!(
+                    "rank 0 could not write the checkpoint: {}",
+                    String::from_utf8_lossy(reason)
+                ),
+            }),
+        }
+    }
+
+    fn run_steps(&mut self, steps: u64, extra: &mut [&mut dyn Observer]) -> Result<()> {
+        let Self {
+            sim,
+            halo,
+            base,
+            observers,
+            view,
+            ..
+        } = self;
         let shares_pool = halo.comm.shares_thread_pool();
         let mut steps_on = |sim: &mut Simulation| -> Result<()> {
             for _ in 0..steps {
-                sim.advance_with(Some(&mut *halo))?;
+                halo.comm.begin_step();
+                let outcome = sim.advance_with(Some(&mut *halo));
+                let step = sim.system.step;
+                halo.comm.end_step(outcome, step)?;
+                let due = |o: &dyn Observer| o.is_due(step);
+                if observers.iter().any(|o| due(o.as_ref())) || extra.iter().any(|o| due(&**o)) {
+                    let gathered = view::gather_view(sim, base, &mut halo.comm);
+                    let outcome = gathered
+                        .map(|v| *view = v)
+                        .and_then(|()| match view.as_ref() {
+                            Some(v) => observers
+                                .iter_mut()
+                                .filter(|o| o.is_due(step))
+                                .try_for_each(|o| o.observe(v))
+                                .and_then(|()| {
+                                    extra
+                                        .iter_mut()
+                                        .filter(|o| o.is_due(step))
+                                        .try_for_each(|o| o.observe(v))
+                                }),
+                            None => Ok(()),
+                        });
+                    halo.comm.agree(outcome, step, "observer")?;
+                }
             }
             Ok(())
         };

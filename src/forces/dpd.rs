@@ -75,6 +75,23 @@ impl DpdForce {
     }
 }
 
+impl DpdForce {
+    /// Evaluates the last sums again over `system` when the force tracks its virials (a
+    /// distributed run's whole state gathered on one rank: the same pairs in the same order
+    /// give one process' sums); the counters stay.
+    pub(crate) fn refresh_sums(&mut self, system: &System) {
+        if !self.track_virial {
+            return;
+        }
+        let frozen = system.frozen_species();
+        let input = system.pair_input(system.force_velocities(), &frozen, true);
+        let mut scratch = vec![Vector::ZERO; system.particles.len()];
+        self.work.sums =
+            self.pairs
+                .pair_forces(&input, system.cell_list(), &mut scratch, Kernel::Full);
+    }
+}
+
 impl Force for DpdForce {
     fn name(&self) -> &'static str {
         "dpd"
