@@ -6,13 +6,16 @@
 //!     [--seed S] [--threads N] [--out DIR] [--json]
 //! ```
 //! Writes `rdf.csv` and `rdf.svg` under DIR (default `out/fluid/`). `--help` lists the flags
-//! with their units and defaults.
+//! with their units and defaults. Built with `--features mpi` and started by `mpirun -np N`,
+//! the same run is decomposed over N ranks (the same numbers, bit for bit; rank 0 prints and
+//! writes).
 
 mod common;
 
 use clap::Parser;
 use common::{Common, Series, chart, fail, finite, non_negative, positive, steps, unit_interval};
 use dpd_rbc::defaults;
+use dpd_rbc::distributed::Processes;
 use dpd_rbc::observe::{RadialDistribution, Schedule, Thermodynamics};
 use dpd_rbc::prelude::*;
 
@@ -80,7 +83,8 @@ fn main() {
     let mut species = SpeciesTable::new();
     let fluid = species.add(Species::new("fluid"));
     let domain = Domain::periodic(width, height).unwrap_or_else(|e| fail(e));
-    let mut sim = Simulation::builder()
+    let mut processes = Processes::from_environment().unwrap_or_else(|e| fail(e));
+    let sim = Simulation::builder()
         .domain(domain)
         .species(species)
         .interactions(InteractionMatrix::uniform(PairParams::new(a, gamma)))
@@ -91,13 +95,19 @@ fn main() {
         .fill(fluid, density)
         .build()
         .unwrap_or_else(|e| fail(e));
+    let ranks = processes.count();
+    let mut sim = processes.run(sim).unwrap_or_else(|e| fail(e));
     sim.run(equilibrate).unwrap_or_else(|e| fail(e));
     sim.reset_timings();
 
     // From the first production step: kT and the momentum drift every step, the pressure every
     // tenth (on demand, so the step sums no virial, like LAMMPS between thermo outputs), g(r)
     // every twentieth.
-    let first = sim.step_count() + 1;
+    let first = sim.local().step_count() + 1;
+    let momentum = match sim.view().unwrap_or_else(|e| fail(e)) {
+        Some(view) => view.total_momentum(),
+        None => Vector::ZERO,
+    };
     let every = |k: u64| {
         Schedule::every(k)
             .unwrap_or_else(|e| fail(e))
@@ -105,7 +115,7 @@ fn main() {
     };
     let mut thermo = Thermodynamics::new(every(1))
         .with_pressure(every(10))
-        .with_momentum_reference(sim.total_momentum())
+        .with_momentum_reference(momentum)
         .unwrap_or_else(|e| fail(e));
     let r_max = 3.0f64.min(0.5 * width.min(height));
     let mut rdf = RadialDistribution::new(&domain, r_max, 120)
@@ -115,9 +125,13 @@ fn main() {
         .unwrap_or_else(|e| fail(e));
     let (temperature, pressure) = (thermo.temperature(), thermo.pressure());
     let drift = thermo.max_momentum_drift();
-    // The step's own stages: the observers' sampling is not part of the throughput.
-    let stepping = sim.timings().total();
-    let n = sim.particles().len();
+    // The step's own stages (of rank 0): the observers' sampling is not part of the throughput.
+    let stepping = sim.local().timings().total();
+    let timings = sim.local().timings().shares();
+    let Some(view) = sim.view().unwrap_or_else(|e| fail(e)) else {
+        return;
+    };
+    let n = view.particles().len();
     let rate = (n as f64 * steps as f64) / stepping.as_secs_f64();
     let (peak_r, peak_g) = rdf.peak();
     let g = rdf.result();
@@ -149,6 +163,7 @@ fn main() {
         "momentum_drift": drift,
         "particle_steps_per_second": rate,
         "threads": dpd_rbc::parallel::thread_count(),
+        "ranks": ranks,
         "steps": steps,
         "dt": dt,
         "lambda": lambda,
@@ -156,14 +171,14 @@ fn main() {
         "a": a,
         "gamma": gamma,
         "kT_target": kt,
-        "timings": sim.timings().shares().iter().map(|(s, f)| (s.name().to_string(), *f)).collect::<std::collections::BTreeMap<_, _>>(),
+        "timings": timings.iter().map(|(s, f)| (s.name().to_string(), *f)).collect::<std::collections::BTreeMap<_, _>>(),
         "rdf_csv": csv.display().to_string(),
     });
     if json {
         println!("{summary}");
     } else {
         println!(
-            "2-D DPD fluid: {n} particles in {width} x {height}, density {density}, a = {a}, gamma = {gamma}, dt = {dt}, lambda = {lambda}"
+            "2-D DPD fluid: {n} particles in {width} x {height}, density {density}, a = {a}, gamma = {gamma}, dt = {dt}, lambda = {lambda}, {ranks} rank(s)"
         );
         println!(
             "  kT       = {:.5} ± {:.5} (target {kt})",

@@ -176,3 +176,31 @@ impl Communicator for ThreadComm {
         Ok(all)
     }
 }
+
+/// A borrowed communicator is one: several runs of one program can take turns on the same
+/// ranks (MPI is initialised once per process).
+impl<C: Communicator + ?Sized> Communicator for &mut C {
+    fn rank(&self) -> usize {
+        (**self).rank()
+    }
+
+    fn size(&self) -> usize {
+        (**self).size()
+    }
+
+    fn exchange(
+        &mut self,
+        outgoing: Vec<(usize, Vec<u8>)>,
+        incoming: &[usize],
+    ) -> Result<Vec<Vec<u8>>> {
+        (**self).exchange(outgoing, incoming)
+    }
+
+    fn all_gather(&mut self, data: Vec<u8>) -> Result<Vec<Vec<u8>>> {
+        (**self).all_gather(data)
+    }
+
+    fn shares_thread_pool(&self) -> bool {
+        (**self).shares_thread_pool()
+    }
+}

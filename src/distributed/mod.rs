@@ -25,12 +25,14 @@ mod collective;
 mod comm;
 mod decomposition;
 mod halo;
+mod launch;
 #[cfg(feature = "mpi")]
 mod mpi_comm;
 mod view;
 
 pub use comm::{Communicator, ThreadComm, run_on_threads, thread_ranks};
 pub use decomposition::RankGrid;
+pub use launch::{Processes, Run};
 #[cfg(feature = "mpi")]
 pub use mpi_comm::MpiComm;
 
@@ -180,6 +182,11 @@ impl<C: Communicator> DistributedSimulation<C> {
     /// parts and timings. Its observables are this rank's share, not the whole run's.
     pub fn local(&self) -> &Simulation {
         &self.sim
+    }
+
+    /// Restarts the stage timings of this rank's simulation.
+    pub fn reset_timings(&mut self) {
+        self.sim.reset_timings();
     }
 
     /// Advances one step on every rank (collective).
