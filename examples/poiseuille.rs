@@ -39,6 +39,7 @@ use common::{
     Bar, Common, ProgressObserver, Series, chart, fail, finite, non_negative, positive, steps,
 };
 use dpd_rbc::defaults;
+use dpd_rbc::distributed::Processes;
 use dpd_rbc::geometry::GeometryWalls;
 use dpd_rbc::observe::{
     ChannelProfile, ParabolaFit, Schedule, ShearStressProfile, WallShearStress,
@@ -240,20 +241,24 @@ fn main() {
             })
             .body_force(BodyForce::Uniform(Vector::new(force, 0.0)))
     };
-    let mut sim = builder.build().unwrap_or_else(|e| fail(e));
+    let mut processes = Processes::from_environment().unwrap_or_else(|e| fail(e));
+    let root = processes.is_root();
+    let sim = builder.build().unwrap_or_else(|e| fail(e));
+    let mut sim = processes.run(sim).unwrap_or_else(|e| fail(e));
     // The random start has close pairs: settle it at half the time step first.
     sim.set_dt(0.5 * dt).unwrap_or_else(|e| fail(e));
     sim.run(1000).unwrap_or_else(|e| fail(e));
     sim.set_dt(dt).unwrap_or_else(|e| fail(e));
     sim.run(equilibrate).unwrap_or_else(|e| fail(e));
 
-    let (y0, y1) = match sim.walls() {
+    let walls = sim.local().walls().cloned();
+    let (y0, y1) = match walls {
         Some(w) => (w.lower, w.upper),
         None if geometry => (thickness, thickness + height),
         None => (0.0, 2.0 * height),
     };
     // From the first production step: the wall drag every step, the profiles every fifth.
-    let first = sim.step_count() + 1;
+    let first = sim.local().step_count() + 1;
     let every = |k: u64| {
         Schedule::every(k)
             .unwrap_or_else(|e| fail(e))
@@ -267,8 +272,8 @@ fn main() {
         .with_schedule(every(5));
     let mut wall_stress = WallShearStress::new().with_schedule(every(1));
     let mut progress = ProgressObserver::new(
-        Bar::new("steps", steps as f64, !quiet),
-        sim.step_count(),
+        Bar::new("steps", steps as f64, !quiet && root),
+        sim.local().step_count(),
         100,
     );
     sim.run_with(
@@ -277,6 +282,10 @@ fn main() {
     )
     .unwrap_or_else(|e| fail(e));
     progress.bar.finish();
+    // Rank 0 holds the whole run and reports it.
+    let Some(sim) = sim.view().unwrap_or_else(|e| fail(e)) else {
+        return;
+    };
 
     // Fits: the whole channel, or each half of the reverse-Poiseuille box (the lower half is
     // driven by +F, the upper by -F).

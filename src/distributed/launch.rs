@@ -123,6 +123,15 @@ impl Run<'_> {
         }
     }
 
+    /// [`Simulation::set_dt`] (on every rank).
+    pub fn set_dt(&mut self, dt: f64) -> Result<()> {
+        match &mut self.0 {
+            Inner::One(s, _) => s.set_dt(dt),
+            #[cfg(feature = "mpi")]
+            Inner::Ranks(d) => d.set_dt(dt),
+        }
+    }
+
     /// Restarts the stage timings of this process' simulation.
     pub fn reset_timings(&mut self) {
         match &mut self.0 {

@@ -184,6 +184,11 @@ impl<C: Communicator> DistributedSimulation<C> {
         &self.sim
     }
 
+    /// Changes the time step on this rank ([`Simulation::set_dt`]; call it on every rank).
+    pub fn set_dt(&mut self, dt: f64) -> Result<()> {
+        self.sim.set_dt(dt)
+    }
+
     /// Restarts the stage timings of this rank's simulation.
     pub fn reset_timings(&mut self) {
         self.sim.reset_timings();
