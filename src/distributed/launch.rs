@@ -68,7 +68,9 @@ impl Processes {
         match self {
             Self::One => Ok(Run(Inner::One(Box::new(sim), std::marker::PhantomData))),
             #[cfg(feature = "mpi")]
-            Self::Mpi(c) => Ok(Run(Inner::Ranks(Box::new(DistributedSimulation::new(sim, c)?)))),
+            Self::Mpi(c) => Ok(Run(Inner::Ranks(Box::new(DistributedSimulation::new(
+                sim, c,
+            )?)))),
         }
     }
 }
