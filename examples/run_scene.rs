@@ -13,7 +13,10 @@
 //! `--resume` continues from a checkpoint instead of building the scene (the scene file still
 //! says what to write); the continued trajectory is the one the saved run would have taken. A
 //! checkpoint of another scene than the file's (any key but `[output]` differs) is refused
-//! with the keys that differ; `--force` resumes it anyway, printing them.
+//! with the keys that differ; `--force` resumes it anyway, printing them. Built with
+//! `--features mpi` and started by `mpirun -np N`, the run is decomposed over N ranks (scenes a
+//! distributed run takes); rank 0 writes the same files one process writes, and a checkpoint
+//! of either continues on any rank count.
 
 mod common;
 
@@ -22,7 +25,9 @@ use std::time::Instant;
 
 use clap::Parser;
 use common::{Bar, ProgressObserver, Threads};
+use dpd_rbc::distributed::Processes;
 use dpd_rbc::output::{Format, OutputSpec, Writer};
+use dpd_rbc::prelude::{Observer, Simulation};
 use dpd_rbc::scene::Scene;
 
 /// Runs a scene file (TOML, or JSON for a .json file) and writes what its [output] table asks
@@ -100,7 +105,7 @@ fn run() -> dpd_rbc::Result<()> {
         PathBuf::from("out").join(name.as_ref())
     });
     let t0 = Instant::now();
-    let mut sim = match &resume {
+    let sim = match &resume {
         Some(ckpt) => {
             let sim = dpd_rbc::Simulation::load(ckpt)?;
             let differ = sim.scene().differences(&scene);
@@ -127,9 +132,13 @@ fn run() -> dpd_rbc::Result<()> {
         // `Scene::build` names the file in its errors (`Error::InScene`).
         None => scene.build()?,
     };
+    // Under `mpirun` (with the `mpi` feature) the run is decomposed; rank 0 reports and writes.
+    let mut processes = Processes::from_environment()?;
+    let (root, ranks) = (processes.is_root(), processes.count());
+    let quiet = quiet || !root;
     if !quiet {
         println!(
-            "{}: {} particles, {} cells, {} in {:.2?} (step {}); {} steps, a frame every {} -> {}",
+            "{}: {} particles, {} cells, {} in {:.2?} (step {}); {} steps, a frame every {} -> {}{}",
             path.display(),
             sim.particles().len(),
             sim.cells().len(),
@@ -138,20 +147,47 @@ fn run() -> dpd_rbc::Result<()> {
             sim.step_count(),
             spec.steps,
             spec.every,
-            dir.display()
+            dir.display(),
+            if ranks > 1 {
+                format!(" on {ranks} ranks")
+            } else {
+                String::new()
+            }
         );
     }
-    let mut writer = Writer::new(&dir, &spec.formats, spec.every)?;
-    writer.write_frame(&sim)?;
+    let first_step = sim.step_count();
+    let mut sim = processes.run(sim)?;
+    // Only rank 0 writes files; the other ranks keep the writer's schedule (their gathers).
+    let mut writer = match sim.view()? {
+        Some(view) => {
+            let mut w = Writer::new(&dir, &spec.formats, spec.every)?;
+            w.write_frame(view)?;
+            Some(w)
+        }
+        None => None,
+    };
+    let mut cadence = Cadence(spec.every);
     let t1 = Instant::now();
     let mut bar = ProgressObserver::new(
         Bar::new("steps", spec.steps as f64, !quiet),
-        sim.step_count(),
+        first_step,
         (spec.steps / 200).max(1),
     );
-    sim.run_with(spec.steps, &mut [&mut writer, &mut bar])?;
+    {
+        let mut observers: Vec<&mut dyn Observer> = match writer.as_mut() {
+            Some(w) => vec![w],
+            None => vec![&mut cadence],
+        };
+        // On ranks a due observer means a gather of the whole run: no progress display there.
+        if ranks == 1 {
+            observers.push(&mut bar);
+        }
+        sim.run_with(spec.steps, &mut observers)?;
+    }
     bar.bar.finish();
-    writer.flush()?;
+    if let Some(w) = writer.as_mut() {
+        w.flush()?;
+    }
     if spec.checkpoint {
         let t2 = Instant::now();
         let ckpt = dir.join("checkpoint.ckpt");
@@ -160,16 +196,38 @@ fn run() -> dpd_rbc::Result<()> {
             println!("saved {} in {:.2?}", ckpt.display(), t2.elapsed());
         }
     }
-    if !quiet {
-        println!(
-            "ran {} steps in {:.2?}: T = {:.4}, {} frames written",
-            spec.steps,
-            t1.elapsed(),
-            sim.kinetic_temperature(),
-            writer.frames()
-        );
+    let elapsed = t1.elapsed();
+    if let (Some(view), Some(w)) = (sim.view()?, writer) {
+        if !quiet {
+            println!(
+                "ran {} steps in {:.2?}: T = {:.4}, {} frames written",
+                spec.steps,
+                elapsed,
+                view.kinetic_temperature(),
+                w.frames()
+            );
+        }
     }
     Ok(())
+}
+
+/// An observer that only keeps a schedule: on the ranks that do not write, it makes them take
+/// part in the gathers of the steps rank 0's writer looks at.
+struct Cadence(u64);
+
+impl Observer for Cadence {
+    fn name(&self) -> &str {
+        "cadence"
+    }
+    fn every(&self) -> u64 {
+        self.0
+    }
+    fn observe(&mut self, _sim: &Simulation) -> dpd_rbc::Result<()> {
+        Ok(())
+    }
+    fn as_any(&self) -> &dyn std::any::Any {
+        self
+    }
 }
 
 /// A membrane-only scene (a `[deflation]` table holding a `DeflationProtocol`: the paper's
