@@ -15,6 +15,7 @@ mod common;
 use clap::Parser;
 use common::{Common, Series, chart, fail, finite, non_negative, positive, steps};
 use dpd_rbc::defaults;
+use dpd_rbc::distributed::Processes;
 use dpd_rbc::observe::{ChannelProfile, Schedule, ShearStressProfile, WallShearStress};
 use dpd_rbc::prelude::*;
 
@@ -114,7 +115,8 @@ fn main() {
                 .with_velocities(-u, u),
         )
     };
-    let mut sim = builder
+    let mut processes = Processes::from_environment().unwrap_or_else(|e| fail(e));
+    let sim = builder
         .initial_flow(InitialFlow::Couette {
             lower_velocity: -u,
             upper_velocity: u,
@@ -125,9 +127,11 @@ fn main() {
         .seed(seed)
         .build()
         .unwrap_or_else(|e| fail(e));
+    // Under `mpirun` (with the `mpi` feature) the run is decomposed; rank 0 reports.
+    let mut sim = processes.run(sim).unwrap_or_else(|e| fail(e));
     sim.run(equilibrate).unwrap_or_else(|e| fail(e));
     // From the first production step: the wall drag every step, the profiles every fifth.
-    let first = sim.step_count() + 1;
+    let first = sim.local().step_count() + 1;
     let every = |k: u64| {
         Schedule::every(k)
             .unwrap_or_else(|e| fail(e))
@@ -142,6 +146,9 @@ fn main() {
     let mut wall_stress = WallShearStress::new().with_schedule(every(1));
     sim.run_with(steps, &mut [&mut wall_stress, &mut profile, &mut stress])
         .unwrap_or_else(|e| fail(e));
+    let Some(sim) = sim.view().unwrap_or_else(|e| fail(e)) else {
+        return;
+    };
     // tau_xy is uniform in Couette flow: the channel mean of the profile and the walls' drag
     // (lower wall dragged to +x, upper to -x) measure it twice.
     let tau_profile = stress.mean(y0, y1);
