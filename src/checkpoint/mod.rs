@@ -284,6 +284,61 @@ pub(crate) fn assemble(parts: StateParts) -> Result<Simulation> {
     restore(payload, |b| b)
 }
 
+/// Puts the state `parts` into `sim`, a simulation of the same scene holding as many particles
+/// and cells (a distributed run's view, refreshed): the particles in one process' storage
+/// order (by cell, then id), the clock, the cells' membrane forces, the last good state and the
+/// parts' states. `Err` if the counts differ (then [`assemble`] a new one).
+pub(crate) fn update(sim: &mut Simulation, parts: StateParts) -> Result<()> {
+    let StateParts {
+        particles,
+        cells,
+        good,
+        sliding_offset,
+        step,
+        steps_taken,
+        forces,
+        boundaries,
+        ..
+    } = parts;
+    if particles.len() != sim.system.particles.len() || cells.len() != sim.system.cells.len() {
+        return Err(Error::Checkpoint {
+            path: String::new(),
+            reason: format!(
+                "{} particles and {} cells for a simulation of {} and {}",
+                particles.len(),
+                cells.len(),
+                sim.system.particles.len(),
+                sim.system.cells.len()
+            ),
+        });
+    }
+    sim.system.particles = particles;
+    // Sorted already: the sort finds every particle in place and moves none (nor the forces).
+    sim.system.cell_list.forget();
+    sim.system.sort_by_cell();
+    sim.system.rebuild_index();
+    sim.system.step = step;
+    sim.steps_taken = steps_taken;
+    if let Some(offset) = sliding_offset {
+        sim.system.set_sliding_offset(offset);
+    }
+    sim.good = good;
+    for (cell, state) in sim.system.cells.iter_mut().zip(cells) {
+        cell.membrane_force = state.membrane_force;
+    }
+    for (f, (_, state)) in sim.forces.iter_mut().zip(forces) {
+        if let Some(state) = state {
+            f.load_state(state)?;
+        }
+    }
+    for (b, (_, state)) in sim.boundaries.iter_mut().zip(boundaries) {
+        if let Some(state) = state {
+            b.load_state(state)?;
+        }
+    }
+    Ok(())
+}
+
 /// Rebuilds the simulation of a decoded payload.
 fn restore(
     payload: Payload,

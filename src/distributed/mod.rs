@@ -229,7 +229,8 @@ impl<C: Communicator> DistributedSimulation<C> {
     /// combined over the ranks (see the `view` notes in the module docs). The view is a copy:
     /// changing it changes nothing in the run.
     pub fn global(&mut self) -> Result<Option<&Simulation>> {
-        let gathered = view::gather_view(&self.sim, &self.base, &mut self.halo.comm);
+        let last = self.view.take();
+        let gathered = view::gather_view(&self.sim, &self.base, &mut self.halo.comm, last);
         let outcome = gathered.map(|v| self.view = v);
         let step = self.sim.system.step;
         self.halo.comm.agree(outcome, step, "gather")?;
@@ -280,7 +281,7 @@ impl<C: Communicator> DistributedSimulation<C> {
                 halo.comm.end_step(outcome, step)?;
                 let due = |o: &dyn Observer| o.is_due(step);
                 if observers.iter().any(|o| due(o.as_ref())) || extra.iter().any(|o| due(&**o)) {
-                    let gathered = view::gather_view(sim, base, &mut halo.comm);
+                    let gathered = view::gather_view(sim, base, &mut halo.comm, view.take());
                     let outcome = gathered
                         .map(|v| *view = v)
                         .and_then(|()| match view.as_ref() {

@@ -21,7 +21,7 @@
 
 use serde_json::Value;
 
-use crate::checkpoint::{StateParts, assemble};
+use crate::checkpoint::{StateParts, assemble, update};
 use crate::distributed::comm::Communicator;
 use crate::error::{Error, Result};
 use crate::forces::DpdForce;
@@ -72,22 +72,35 @@ fn vector(r: &[u8], i: usize) -> Vector {
     Vector::new(f64::from_bits(word(r, i)), f64::from_bits(word(r, i + 1)))
 }
 
-/// One rank's contribution: its particles, its parts' states and its last good state.
+/// One rank's contribution: its particles, its last good state (both in binary: each is a
+/// copy of every particle) and its parts' states (JSON).
 fn encode(sim: &Simulation) -> Result<Vec<u8>> {
     let p = &sim.system.particles;
     let mut particles = Vec::with_capacity(p.len() * 64);
     for k in 0..p.len() {
         put_particle(p, k, &mut particles);
     }
-    let parts =
-        serde_json::to_vec(&(part_states(sim), &sim.good)).map_err(|e| Error::Communication {
-            rank: 0,
-            operation: "gather",
-            reason: format!("the parts' states do not serialise: {e}"),
-        })?;
-    let mut out = Vec::with_capacity(16 + particles.len() + parts.len());
+    let mut good = Vec::new();
+    if let Some(g) = &sim.good {
+        good.extend_from_slice(&g.step.to_le_bytes());
+        for k in 0..g.id.len() {
+            good.extend_from_slice(&u64::from(g.id[k].0).to_le_bytes());
+            for v in [g.position[k], g.velocity[k]] {
+                good.extend_from_slice(&v.x.to_bits().to_le_bytes());
+                good.extend_from_slice(&v.y.to_bits().to_le_bytes());
+            }
+        }
+    }
+    let parts = serde_json::to_vec(&part_states(sim)).map_err(|e| Error::Communication {
+        rank: 0,
+        operation: "gather",
+        reason: format!("the parts' states do not serialise: {e}"),
+    })?;
+    let mut out = Vec::with_capacity(24 + particles.len() + good.len() + parts.len());
     out.extend_from_slice(&(particles.len() as u64).to_le_bytes());
     out.extend_from_slice(&particles);
+    out.extend_from_slice(&(good.len() as u64).to_le_bytes());
+    out.extend_from_slice(&good);
     out.extend_from_slice(&parts);
     Ok(out)
 }
@@ -130,7 +143,28 @@ fn decode(data: &[u8], predicted: bool, rank: usize) -> Result<Contribution> {
             )
         })
         .collect();
-    let (parts, good): (PartStates, Option<GoodState>) = serde_json::from_slice(&data[8 + n..])
+    let rest = &data[8 + n..];
+    if rest.len() < 8 {
+        return Err(bad("the last good state's length is missing".into()));
+    }
+    let g = word(rest, 0) as usize;
+    let good_bytes = rest
+        .get(8..8 + g)
+        .filter(|b| b.is_empty() || (b.len() >= 8 && (b.len() - 8).is_multiple_of(40)))
+        .ok_or_else(|| bad(format!("{g} bytes of the last good state do not fit")))?;
+    let good = (!good_bytes.is_empty()).then(|| {
+        let mut state = GoodState {
+            step: word(good_bytes, 0),
+            ..GoodState::default()
+        };
+        for r in good_bytes[8..].chunks_exact(40) {
+            state.id.push(ParticleId(word(r, 0) as u32));
+            state.position.push(vector(r, 1));
+            state.velocity.push(vector(r, 3));
+        }
+        state
+    });
+    let parts: PartStates = serde_json::from_slice(&rest[8 + g..])
         .map_err(|e| bad(format!("the parts' states do not decode: {e}")))?;
     Ok(Contribution {
         particles,
@@ -263,6 +297,7 @@ pub(crate) fn gather_view(
     local: &Simulation,
     base: &PartStates,
     comm: &mut impl Communicator,
+    last: Option<Simulation>,
 ) -> Result<Option<Simulation>> {
     // Every rank takes part in the gather, even one whose contribution failed to encode.
     let mine = encode(local);
@@ -311,7 +346,7 @@ pub(crate) fn gather_view(
         g.velocity = order.iter().map(|&k| g.velocity[k]).collect();
     }
     let [forces, boundaries] = combine_parts(base, &states)?;
-    let mut view = assemble(StateParts {
+    let parts = StateParts {
         scene: local.scene.clone(),
         step: local.system.step,
         steps_taken: local.steps_taken,
@@ -326,7 +361,15 @@ pub(crate) fn gather_view(
         sliding_offset: local.system.domain.sliding().map(|s| s.offset),
         forces,
         boundaries,
-    })?;
+    };
+    // The last view of the same run is refreshed in place (no rebuild of the scene's parts).
+    let mut view = match last {
+        Some(mut view) if view.particles().len() == parts.particles.len() => {
+            update(&mut view, parts)?;
+            view
+        }
+        _ => assemble(parts)?,
+    };
     let Simulation { system, forces, .. } = &mut view;
     for f in forces.iter_mut() {
         if let Some(d) = (f.as_mut() as &mut dyn std::any::Any).downcast_mut::<DpdForce>() {
