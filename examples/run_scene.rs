@@ -197,16 +197,14 @@ fn run() -> dpd_rbc::Result<()> {
         }
     }
     let elapsed = t1.elapsed();
-    if let (Some(view), Some(w)) = (sim.view()?, writer) {
-        if !quiet {
-            println!(
-                "ran {} steps in {:.2?}: T = {:.4}, {} frames written",
-                spec.steps,
-                elapsed,
-                view.kinetic_temperature(),
-                w.frames()
-            );
-        }
+    if let (Some(view), Some(w), false) = (sim.view()?, writer, quiet) {
+        println!(
+            "ran {} steps in {:.2?}: T = {:.4}, {} frames written",
+            spec.steps,
+            elapsed,
+            view.kinetic_temperature(),
+            w.frames()
+        );
     }
     Ok(())
 }
