@@ -127,3 +127,81 @@ fn the_local_share_holds_only_its_own_cells() {
         assert!(xs.iter().all(|&x| (lo..hi).contains(&x)), "rank {rank}");
     }
 }
+
+#[test]
+fn walls_from_geometry_are_bit_identical_on_1_to_4_ranks() {
+    // A periodic constriction (fixed walls, with the bead repulsion idle without cells), and a
+    // spinning and a drifting body whose frozen particles move between ranks.
+    for name in ["stenosis.toml", "rotor.toml"] {
+        let s = scene(name);
+        let one = serial(&s);
+        for ranks in 1..=4 {
+            assert_eq!(distributed(&s, ranks, None), one, "{name}: {ranks} ranks");
+        }
+        let grid = RankGrid::new(2, 2).unwrap();
+        assert_eq!(distributed(&s, 4, Some(grid)), one, "{name}: 2 x 2 ranks");
+    }
+}
+
+#[test]
+fn the_adaptive_near_wall_force_is_bit_identical_on_1_to_4_ranks() {
+    // The potential is relearnt every 50 steps from the density counts, summed over the ranks:
+    // without the sum each rank would learn from its own share.
+    let s = scene("wall_force.toml");
+    let mut sim = s.build().unwrap();
+    sim.run(STEPS).unwrap();
+    let one = GatheredParticles::of(&sim).fingerprint();
+    let learnt = sim.wall_force_potential().expect("a near-wall force");
+    assert!(learnt[0].iter().any(|&(_, u)| u != 0.0), "nothing learnt");
+    for ranks in 1..=4 {
+        assert_eq!(distributed(&s, ranks, None), one, "{ranks} ranks");
+    }
+    assert_eq!(
+        distributed(&s, 4, Some(RankGrid::new(2, 2).unwrap())),
+        one,
+        "2 x 2 ranks across the walls"
+    );
+    // Every rank holds one process' potential, bit for bit (its checkpointed state).
+    let potentials = run_on_threads(3, |comm| {
+        let mut d = DistributedSimulation::new(s.build().unwrap(), comm).unwrap();
+        d.run(STEPS).unwrap();
+        d.local().wall_force_potential().unwrap()
+    });
+    for (rank, p) in potentials.iter().enumerate() {
+        assert_eq!(p, &learnt, "rank {rank}");
+    }
+}
+
+#[test]
+fn lees_edwards_is_bit_identical_on_1_to_4_ranks_in_one_column() {
+    let s = scene("lees_edwards.toml");
+    let one = serial(&s);
+    for ranks in 1..=4 {
+        assert_eq!(distributed(&s, ranks, None), one, "{ranks} ranks");
+    }
+    // The 16 x 16 box in cells of one cutoff: four rows of cells per rank.
+    assert_eq!(
+        RankGrid::for_sliding_ranks(4, (16, 16)).unwrap(),
+        RankGrid::new(1, 4).unwrap()
+    );
+}
+
+#[test]
+fn lees_edwards_on_several_columns_of_ranks_is_refused_naming_the_grid() {
+    let s = scene("lees_edwards.toml");
+    let e = run_on_threads(2, |comm| {
+        DistributedSimulation::with_grid(s.build().unwrap(), comm, RankGrid::new(2, 1).unwrap())
+            .err()
+            .map(|e| e.to_string())
+    });
+    let msg = e[0].clone().expect("refused");
+    assert!(
+        msg.contains("2 x 1") && msg.contains("single column"),
+        "{msg}"
+    );
+    // More ranks than pairs of rows: no single column fits.
+    let e = RankGrid::for_sliding_ranks(9, (16, 16))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("single column"), "{e}");
+}

@@ -26,6 +26,7 @@ use super::WallGeometry;
 use crate::effects::{Effect, Stage, WorkCounters};
 use crate::error::{Error, Result};
 use crate::forces::Force;
+use crate::forces::reduction::{GlobalReduction, OneProcess};
 use crate::math::{Real, Vector};
 use crate::system::System;
 
@@ -135,6 +136,31 @@ impl NearWallForce {
     }
 }
 
+impl NearWallForce {
+    /// [`Force::prepare`] with the density counts of this step summed over the ranks by
+    /// `global` before they enter the window (see [`crate::forces::reduction`]): each rank
+    /// counts the mobile particles it owns, so after the sum every rank holds one process'
+    /// counts and learns one process' potential.
+    pub(crate) fn prepare_reduced<G: GlobalReduction + ?Sized>(
+        &mut self,
+        system: &System,
+        global: &mut G,
+    ) -> Result<()> {
+        if !self.learnt.adapting() {
+            return Ok(());
+        }
+        let (inv_mass, species) = (&system.inv_mass, &system.particles.species);
+        let mobile = |k: usize| inv_mass[species[k].index()] != 0.0 && global.owns(system, k);
+        let mut step = self
+            .learnt
+            .count(&self.geometry, mobile, &system.particles.position);
+        global.sum_counts(&mut step)?;
+        self.learnt.add_counts(&step);
+        self.learnt.close_step(&self.geometry, system.kt);
+        Ok(())
+    }
+}
+
 impl Force for NearWallForce {
     fn name(&self) -> &'static str {
         "near-wall-force"
@@ -149,15 +175,7 @@ impl Force for NearWallForce {
     }
 
     fn prepare(&mut self, system: &System) -> Result<()> {
-        let (inv_mass, species) = (&system.inv_mass, &system.particles.species);
-        let mobile = |k: usize| inv_mass[species[k].index()] != 0.0;
-        self.learnt.sample(
-            &self.geometry,
-            system.kt,
-            mobile,
-            &system.particles.position,
-        );
-        Ok(())
+        self.prepare_reduced(system, &mut OneProcess)
     }
 
     fn add_forces(&mut self, system: &System, force: &mut [Vector]) -> Result<()> {
@@ -278,19 +296,16 @@ impl Learnt {
         applied
     }
 
-    /// Counts the mobile particles by distance from the nearer wall; every `interval` steps
-    /// updates the potential. Does nothing once adaptation is over.
-    fn sample(
-        &mut self,
+    /// This step's counts of the mobile particles (those `mobile` accepts) by distance from
+    /// the nearer wall: the bins of the lower wall, those of the upper, then the bulk.
+    fn count(
+        &self,
         g: &WallGeometry,
-        kt: Real,
         mobile: impl Fn(usize) -> bool,
         position: &[Vector],
-    ) {
-        if !self.adapting() {
-            return;
-        }
-        let (range, w) = (self.settings.range, self.width());
+    ) -> Vec<u64> {
+        let (range, w, bins) = (self.settings.range, self.width(), self.settings.bins);
+        let mut counts = vec![0u64; 2 * bins + 1];
         for (k, r) in position.iter().enumerate() {
             let (side, h) = if r.y - g.lower < g.upper - r.y {
                 (0, r.y - g.lower)
@@ -301,12 +316,30 @@ impl Learnt {
                 continue;
             }
             if h < range {
-                let b = ((h / w) as usize).min(self.settings.bins - 1);
-                self.counts[side][b] += 1;
+                let b = ((h / w) as usize).min(bins - 1);
+                counts[side * bins + b] += 1;
             } else {
-                self.bulk_count += 1;
+                counts[2 * bins] += 1;
             }
         }
+        counts
+    }
+
+    /// Adds one step's counts (in the layout of [`count`](Self::count)) to the window.
+    fn add_counts(&mut self, step: &[u64]) {
+        let bins = self.settings.bins;
+        for side in 0..2 {
+            for (c, s) in self.counts[side].iter_mut().zip(&step[side * bins..]) {
+                *c += s;
+            }
+        }
+        self.bulk_count += step[2 * bins];
+    }
+
+    /// Ends a sampled step: every `interval` steps updates the potential from the window's
+    /// counts and starts a new window.
+    fn close_step(&mut self, g: &WallGeometry, kt: Real) {
+        let (range, w) = (self.settings.range, self.width());
         self.window += 1;
         self.steps += 1;
         if self.window == self.settings.interval {

@@ -179,6 +179,10 @@ impl<C: Communicator> Exchange for Halo<C> {
         Ok(())
     }
 
+    fn reduction(&mut self) -> &mut dyn crate::forces::reduction::GlobalReduction {
+        self
+    }
+
     fn drop_halo(&mut self, system: &mut System) {
         if self.layout.neighbours().is_empty() {
             return;

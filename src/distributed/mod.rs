@@ -14,9 +14,13 @@
 //! for any rank grid and thread count (`tests/distributed.rs`).
 //!
 //! What runs distributed today: fluids, body forces, flat walls of frozen particles with
-//! bounce-back, periodic axes. Scenes with cells, Lees–Edwards sliding, the adaptive near-wall
-//! force or walls from geometry are refused at [`DistributedSimulation::new`] with a typed error
-//! naming the part.
+//! bounce-back, periodic axes, walls from geometry (fixed and moving bodies: the bounce-back and
+//! the rigid motion of the frozen particles act particle by particle), the adaptive near-wall
+//! force (its density counts summed over the ranks every step, exactly: integers) and
+//! Lees–Edwards sliding images on a single column of ranks (a grid with several columns is
+//! refused naming it: which rank holds the cells a top-row cell meets across the sliding
+//! boundary would change with the offset). Scenes with cells are refused at
+//! [`DistributedSimulation::new`] with a typed error naming the part.
 //!
 //! Ranks talk through a [`Communicator`]: [`ThreadComm`] (threads of one program, always
 //! available) or, with the `mpi` feature, `MpiComm` (MPI processes started by `mpirun`).
@@ -26,6 +30,7 @@ mod decomposition;
 mod halo;
 #[cfg(feature = "mpi")]
 mod mpi_comm;
+mod reduce;
 
 pub use comm::{Communicator, ThreadComm, run_on_threads, thread_ranks};
 pub use decomposition::RankGrid;
@@ -41,8 +46,20 @@ use halo::Halo;
 
 /// Forces and boundaries a distributed run supports (each acts particle by particle, or is the
 /// pair force the halo serves).
-const SUPPORTED_FORCES: &[&str] = &["dpd", "body-force"];
-const SUPPORTED_BOUNDARIES: &[&str] = &["wall-bounce-back", "periodic-wrap"];
+const SUPPORTED_FORCES: &[&str] = &[
+    "dpd",
+    "body-force",
+    // Sums its density counts over the ranks (`reduce`).
+    "near-wall-force",
+    "wall-repulsion",
+];
+const SUPPORTED_BOUNDARIES: &[&str] = &[
+    "wall-bounce-back",
+    "periodic-wrap",
+    "geometry-walls",
+    // On a single column of ranks (`reduce`).
+    "lees-edwards",
+];
 
 /// One rank's part of a simulation decomposed over ranks.
 ///
@@ -85,9 +102,15 @@ pub struct GatheredParticles {
 
 impl<C: Communicator> DistributedSimulation<C> {
     /// This rank's part of `sim`, over the rank grid [`RankGrid::for_ranks`] chooses for the
-    /// communicator's size.
+    /// communicator's size ([`RankGrid::for_sliding_ranks`], a single column, for a box with
+    /// Lees–Edwards sliding images).
     pub fn new(sim: Simulation, comm: C) -> Result<Self> {
-        let grid = RankGrid::for_ranks(comm.size(), sim.system.cell_list.grid().dims())?;
+        let dims = sim.system.cell_list.grid().dims();
+        let grid = if sim.system.domain.sliding().is_some() {
+            RankGrid::for_sliding_ranks(comm.size(), dims)?
+        } else {
+            RankGrid::for_ranks(comm.size(), dims)?
+        };
         Self::with_grid(sim, comm, grid)
     }
 
@@ -114,7 +137,7 @@ impl<C: Communicator> DistributedSimulation<C> {
             return Err(unsupported("part", "cells"));
         }
         if sim.system.domain.sliding().is_some() {
-            return Err(unsupported("boundary", "lees-edwards"));
+            grid.check_sliding()?;
         }
         let dims = sim.system.cell_list.grid().dims();
         let layout =
@@ -294,6 +317,6 @@ fn unsupported(kind: &'static str, name: &str) -> Error {
     Error::invalid(
         kind,
         name,
-        "not yet supported by a distributed run (fluids, body forces, flat walls and periodic axes are)",
+        "not yet supported by a distributed run (fluids, body forces, flat walls, walls from geometry, the near-wall force, Lees–Edwards images and periodic axes are)",
     )
 }

@@ -59,6 +59,7 @@ mod external;
 mod membrane;
 mod membrane_viscosity;
 mod pair;
+pub(crate) mod reduction;
 
 pub use body::BodyForcing;
 pub use contact::MembraneContact;

@@ -42,6 +42,7 @@ use crate::boundary::Boundary;
 use crate::effects::{Effect, Stage, Timings};
 use crate::error::{Error, Result};
 use crate::forces::Force;
+use crate::forces::reduction::GlobalReduction;
 use crate::guard::{GoodState, StabilityReport};
 use crate::integrator::Integrator;
 use crate::math::{Real, Vector};
@@ -184,7 +185,10 @@ impl Simulation {
         self.timings.add(Stage::CellList, t.elapsed());
         for f in &mut self.forces {
             let t = Instant::now();
-            let r = f.prepare(&self.system);
+            let r = match exchange.as_deref_mut() {
+                Some(x) => prepare_reduced(f.as_mut(), &self.system, x.reduction()),
+                None => f.prepare(&self.system),
+            };
             self.timings.add(f.stage(), t.elapsed());
             r?;
         }
@@ -332,6 +336,25 @@ pub(crate) trait Exchange {
     fn fill_halo(&mut self, system: &mut System) -> Result<()>;
     /// After the forces: removes the halo, leaving the particles this rank owns.
     fn drop_halo(&mut self, system: &mut System);
+    /// The global reduction the forces' `prepare` stage uses while the halo is in place (see
+    /// [`crate::forces::reduction`]).
+    fn reduction(&mut self) -> &mut dyn GlobalReduction;
+}
+
+/// A force's `prepare` in a distributed run: a force that sums over particles takes the sum
+/// over every rank through `global` (today the adaptive near-wall force, found by its type:
+/// the hook is crate-private, not part of the public `Force` trait); any other prepares as in
+/// one process.
+fn prepare_reduced(
+    force: &mut dyn Force,
+    system: &System,
+    global: &mut dyn GlobalReduction,
+) -> Result<()> {
+    let any: &mut dyn Any = force;
+    if let Some(wall) = any.downcast_mut::<crate::boundary::NearWallForce>() {
+        return wall.prepare_reduced(system, global);
+    }
+    force.prepare(system)
 }
 
 /// An [`Error::Unstable`] from a part, with the scene's time-step summary added to its hint.
