@@ -9,7 +9,8 @@
 //! ```
 //!
 //! The default scene is a periodic box of the paper's plasma (`--width x --height` at density 6,
-//! 60,000 particles); `--scene FILE` runs a scene file instead (fluids, body forces, flat walls).
+//! 60,000 particles); `--scene FILE` runs a scene file instead (fluids, body forces, flat walls,
+//! walls from geometry, the near-wall force, Lees–Edwards images on a single column of ranks).
 //! Rank 0 prints the summary (or `--json`), and writes `particles.csv` (the gathered state, with
 //! each particle's rank) and `decomposition.svg` (the particles coloured by rank) under `--out`.
 //! `--check` also runs the scene on one process and compares the fingerprints of the whole

@@ -138,8 +138,9 @@ fn walls_from_geometry_are_bit_identical_on_1_to_4_ranks() {
         for ranks in 1..=4 {
             assert_eq!(distributed(&s, ranks, None), one, "{name}: {ranks} ranks");
         }
-        let grid = RankGrid::new(2, 2).unwrap();
-        assert_eq!(distributed(&s, 4, Some(grid)), one, "{name}: 2 x 2 ranks");
+        // The chosen grids are 2 x 1, 3 x 1 and 2 x 2; a column of ranks as well.
+        let column = RankGrid::new(1, 4).unwrap();
+        assert_eq!(distributed(&s, 4, Some(column)), one, "{name}: 1 x 4 ranks");
     }
 }
 
@@ -156,10 +157,12 @@ fn the_adaptive_near_wall_force_is_bit_identical_on_1_to_4_ranks() {
     for ranks in 1..=4 {
         assert_eq!(distributed(&s, ranks, None), one, "{ranks} ranks");
     }
+    // The chosen grids are 2 x 1, 3 x 1 and 2 x 2; on a column of ranks each wall's
+    // neighbourhood lies on one rank only, and the other ranks count nothing near it.
     assert_eq!(
-        distributed(&s, 4, Some(RankGrid::new(2, 2).unwrap())),
+        distributed(&s, 3, Some(RankGrid::new(1, 3).unwrap())),
         one,
-        "2 x 2 ranks across the walls"
+        "1 x 3 ranks across the channel"
     );
     // Every rank holds one process' potential, bit for bit (its checkpointed state).
     let potentials = run_on_threads(3, |comm| {

@@ -40,6 +40,22 @@ const GOLDEN: &[(&str, u64, u64)] = &[
         0xd3a2_c341_90e1_95d5,
     ),
     ("shear.toml", 0xc67a_3413_24ad_8367, 0x2180_415f_f93e_8b42),
+    (
+        "stenosis.toml",
+        0x21e6_da15_39f5_73dd,
+        0x72f1_53eb_d917_dafb,
+    ),
+    ("rotor.toml", 0x3ae4_1326_4952_8d54, 0x8c56_cda2_7437_e6c9),
+    (
+        "wall_force.toml",
+        0x2326_6c00_393d_58eb,
+        0xaf4e_1c68_1137_a4eb,
+    ),
+    (
+        "lees_edwards.toml",
+        0x45a5_fd12_a865_f4e7,
+        0x4287_9374_b809_d90a,
+    ),
 ];
 
 /// Scene files that are not simulation scenes today. `deflation.toml` is a membrane-only
@@ -105,6 +121,26 @@ fn poiseuille_scene() {
 #[test]
 fn shear_scene() {
     check("shear.toml");
+}
+
+#[test]
+fn stenosis_scene() {
+    check("stenosis.toml");
+}
+
+#[test]
+fn rotor_scene() {
+    check("rotor.toml");
+}
+
+#[test]
+fn wall_force_scene() {
+    check("wall_force.toml");
+}
+
+#[test]
+fn lees_edwards_scene() {
+    check("lees_edwards.toml");
 }
 
 /// A scene file added without a golden (or a golden left for a removed file) fails here.

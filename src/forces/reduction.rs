@@ -12,10 +12,11 @@
 //! Floating-point partial sums would instead have to be gathered and added in one canonical
 //! order (rank order is not one process' order); no part needs that today.
 //!
-//! The engine reaches the hook through the distributed run's `Exchange` (in
-//! [`crate::simulation`]): when a step runs with one, the forces' `prepare` stage is given the
-//! exchange's reduction; without one, [`OneProcess`] (owns every particle, sums nothing) takes
-//! its place in the same code, so one process runs the same arithmetic as before.
+//! The engine reaches the hook through the distributed run's `Exchange` (the simulation's
+//! crate-private trait for what a rank does inside the step): when a step runs with one, the
+//! forces' `prepare` stage is given the exchange's reduction; without one, [`OneProcess`] (owns
+//! every particle, sums nothing) takes its place in the same code, so one process runs the same
+//! arithmetic as before.
 
 use crate::error::Result;
 use crate::system::System;
