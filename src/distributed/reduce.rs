@@ -60,8 +60,10 @@ impl<C: Communicator> GlobalReduction for Halo<C> {
 
 impl RankGrid {
     /// The grid of `ranks` ranks for a box with Lees–Edwards sliding images over `nx x ny`
-    /// cells: a single column, `1 x ranks` (see the [module docs](self)), when every rank gets
-    /// at least two rows of cells.
+    /// cells: a single column, `1 x ranks`, when every rank gets at least two rows of cells.
+    /// Each rank then spans all of x, so the top and bottom ranks hold the whole rows the
+    /// sliding stencils reach whatever the offset (see "Distributed runs" in
+    /// `docs/architecture.md`).
     pub fn for_sliding_ranks(ranks: usize, (nx, ny): (usize, usize)) -> Result<Self> {
         let g = Self::new(1, ranks.max(1))?;
         if !g.fits((nx, ny)) {
