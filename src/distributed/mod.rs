@@ -114,7 +114,8 @@ impl<C: Communicator> DistributedSimulation<C> {
         Self::with_grid(sim, comm, grid)
     }
 
-    /// This rank's part of `sim` over `grid` (its rank count must be the communicator's).
+    /// This rank's part of `sim` over `grid` (its rank count must be the communicator's; a box
+    /// with Lees–Edwards sliding images needs a single column of ranks, `1 x N`).
     pub fn with_grid(mut sim: Simulation, comm: C, grid: RankGrid) -> Result<Self> {
         if grid.ranks() != comm.size() {
             return Err(Error::invalid(
