@@ -24,7 +24,7 @@ use std::time::Instant;
 use clap::Parser;
 use common::{Common, Series, fail};
 use dpd_rbc::distributed::{
-    Communicator, DistributedSimulation, GatheredParticles, RankGrid, run_on_threads,
+    Communicator, DistributedSimulation, GatheredParticles, RankGrid, Timed, run_on_threads,
 };
 use dpd_rbc::presets::PlasmaBox;
 use dpd_rbc::scene::Scene;
@@ -95,11 +95,15 @@ struct Outcome {
     seconds: f64,
     /// Rank 0's wall time per stage (s).
     stages: Vec<(String, f64)>,
+    /// Per rank, in rank order: its particles, stage times, exchange traffic and waits over
+    /// the timed steps.
+    per_rank: Vec<serde_json::Value>,
 }
 
 /// The decomposed run on this rank; `Some` on rank 0.
 fn run_rank<C: Communicator>(scene: &Scene, comm: C, args: &Args) -> Option<Outcome> {
     let sim = scene.build().unwrap_or_else(|e| fail(e));
+    let comm = Timed::new(comm);
     let mut d = match args.grid {
         Some(g) => DistributedSimulation::with_grid(sim, comm, g),
         None => DistributedSimulation::new(sim, comm),
@@ -108,24 +112,65 @@ fn run_rank<C: Communicator>(scene: &Scene, comm: C, args: &Args) -> Option<Outc
     if args.equilibrate > 0 {
         d.run(args.equilibrate).unwrap_or_else(|e| fail(e));
     }
+    d.communicator_mut().reset();
+    let before: Vec<(String, f64)> = stage_seconds(&d);
     let t = Instant::now();
     d.run(args.steps).unwrap_or_else(|e| fail(e));
     let seconds = t.elapsed().as_secs_f64();
-    let state = d.gather().unwrap_or_else(|e| fail(e))?;
-    let stages = d
-        .local()
-        .timings()
-        .entries()
-        .iter()
-        .map(|(s, t)| (s.name().to_string(), t.as_secs_f64()))
+    let c = d.communicator().stats();
+    let mut mine = serde_json::Map::new();
+    mine.insert("rank".into(), d.rank().into());
+    mine.insert("particles".into(), d.local().particles().len().into());
+    mine.insert("seconds".into(), seconds.into());
+    mine.insert("exchange_seconds".into(), c.exchange_seconds.into());
+    mine.insert(
+        "messages_per_step".into(),
+        (c.messages as f64 / args.steps as f64).into(),
+    );
+    mine.insert(
+        "bytes_per_step".into(),
+        (c.bytes as f64 / args.steps as f64).into(),
+    );
+    let stages: Vec<(String, f64)> = stage_seconds(&d)
+        .into_iter()
+        .map(|(s, t)| {
+            let t0 = before.iter().find(|(b, _)| *b == s).map_or(0.0, |b| b.1);
+            (s, t - t0)
+        })
         .collect();
+    let stage_map: serde_json::Map<_, _> = stages
+        .iter()
+        .map(|(s, t)| (s.clone(), serde_json::json!(t)))
+        .collect();
+    mine.insert("stage_seconds".into(), stage_map.into());
+    let bytes = serde_json::to_vec(&serde_json::Value::Object(mine)).unwrap_or_default();
+    let all = d
+        .communicator_mut()
+        .all_gather(bytes)
+        .unwrap_or_else(|e| fail(e));
+    let per_rank = all
+        .iter()
+        .map(|b| serde_json::from_slice(b).unwrap_or(serde_json::Value::Null))
+        .collect();
+    let state = d.gather().unwrap_or_else(|e| fail(e))?;
     Some(Outcome {
         state,
         ranks: d.ranks(),
         grid: d.grid(),
         seconds,
         stages,
+        per_rank,
     })
+}
+
+/// This rank's wall time per stage so far (s).
+fn stage_seconds<C: Communicator>(d: &DistributedSimulation<C>) -> Vec<(String, f64)> {
+    d.local()
+        .timings()
+        .entries()
+        .iter()
+        .map(|(s, t)| (s.name().to_string(), t.as_secs_f64()))
+        .collect()
 }
 
 #[cfg(feature = "mpi")]
@@ -182,6 +227,7 @@ fn main() {
         "serial_seconds": serial.map(|s| s.1),
         "speedup": serial.map(|s| s.1 / o.seconds),
         "rank0_stage_seconds": o.stages.iter().map(|(s, t)| (s.clone(), serde_json::json!(t))).collect::<serde_json::Map<_, _>>(),
+        "per_rank": o.per_rank,
         "particles_csv": out.join("particles.csv"),
         "decomposition_svg": out.join("decomposition.svg"),
     });
@@ -206,6 +252,16 @@ fn main() {
             .map(|(s, t)| format!("{s} {t:.2}"))
             .collect();
         println!("rank 0 stages (s): {}", stages.join(", "));
+        for r in &o.per_rank {
+            println!(
+                "rank {}: {} particles, exchanges {:.3} s, {} messages and {:.0} bytes sent per step",
+                r["rank"],
+                r["particles"],
+                r["exchange_seconds"].as_f64().unwrap_or(0.0),
+                r["messages_per_step"],
+                r["bytes_per_step"].as_f64().unwrap_or(0.0)
+            );
+        }
         if let Some((s, t)) = serial {
             println!(
                 "one process: {s:016x} ({}), {t:.2} s, speed-up {:.2}",

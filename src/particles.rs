@@ -114,6 +114,34 @@ impl Particles {
         }
     }
 
+    /// Keeps the particles of the index ranges `keep` (ascending, disjoint) and drops the
+    /// rest, in every field: each range is moved down whole (one `copy_within` per range and
+    /// field), so dropping a distributed run's halo costs a memory move of what stays, not a
+    /// test per particle.
+    pub(crate) fn keep_ranges(&mut self, keep: &[std::ops::Range<usize>]) {
+        fn compact<T: Copy>(field: &mut Vec<T>, keep: &[std::ops::Range<usize>]) {
+            let mut to = 0;
+            for r in keep {
+                if r.start != to {
+                    field.copy_within(r.clone(), to);
+                }
+                to += r.len();
+            }
+            field.truncate(to);
+        }
+        compact(&mut self.position, keep);
+        compact(&mut self.velocity, keep);
+        compact(&mut self.force, keep);
+        compact(&mut self.id, keep);
+        compact(&mut self.species, keep);
+        if !self.predicted_velocity.is_empty() {
+            compact(&mut self.predicted_velocity, keep);
+        }
+        if !self.previous_position.is_empty() {
+            compact(&mut self.previous_position, keep);
+        }
+    }
+
     /// Appends a particle with its predicted velocity, for particles that arrive during a
     /// step; `predicted` is `Some` exactly when the store holds that field (the integrator
     /// needs a prediction).

@@ -85,6 +85,11 @@ pub(crate) struct Decomposition {
     /// Our cells within two cells of another rank's, ascending: only their particles can
     /// leave or enter the halo in one step (a particle moves less than a cell per step).
     border: Vec<u32>,
+    /// Our cells as ascending runs of consecutive cell indices (one per row of our block, or
+    /// one for a block of whole rows): what dropping the halo keeps.
+    owned_runs: Vec<std::ops::Range<usize>>,
+    /// Per cell, `true` for a cell another rank owns (our halo, or nothing of ours).
+    foreign: Vec<bool>,
 }
 
 impl Decomposition {
@@ -123,6 +128,8 @@ impl Decomposition {
             halo_start: Vec::new(),
             halo_targets: Vec::new(),
             border: Vec::new(),
+            owned_runs: Vec::new(),
+            foreign: Vec::new(),
         };
         let cells = nx * ny;
         let mut neighbours = Vec::new();
@@ -160,6 +167,13 @@ impl Decomposition {
         d.halo_start = halo_start;
         d.halo_targets = halo_targets;
         d.border = border;
+        d.foreign = (0..cells).map(|c| d.owner(c) != me).collect();
+        for c in (0..cells).filter(|&c| !d.foreign[c]) {
+            match d.owned_runs.last_mut() {
+                Some(last) if last.end == c => last.end = c + 1,
+                _ => d.owned_runs.push(c..c + 1),
+            }
+        }
         Ok(d)
     }
 
@@ -173,6 +187,16 @@ impl Decomposition {
     /// Our cells within two cells of another rank's, ascending.
     pub(crate) fn border(&self) -> &[u32] {
         &self.border
+    }
+
+    /// Our cells, as ascending runs of consecutive cell indices.
+    pub(crate) fn owned_runs(&self) -> &[std::ops::Range<usize>] {
+        &self.owned_runs
+    }
+
+    /// Per cell, `true` if another rank owns it.
+    pub(crate) fn foreign(&self) -> &[bool] {
+        &self.foreign
     }
 
     /// The rank that owns cell `c`.

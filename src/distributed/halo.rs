@@ -183,11 +183,9 @@ impl<C: Communicator> Exchange for Halo<C> {
         if self.layout.neighbours().is_empty() {
             return;
         }
-        let me = self.layout.me();
-        let layout = &self.layout;
         system
             .cell_list
-            .keep_cells(&mut system.particles, |c| layout.owner(c) == me);
+            .keep_cell_runs(&mut system.particles, self.layout.owned_runs());
         if system.track_index {
             system.rebuild_index();
         }

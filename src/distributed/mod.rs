@@ -26,11 +26,13 @@ mod decomposition;
 mod halo;
 #[cfg(feature = "mpi")]
 mod mpi_comm;
+mod timed;
 
 pub use comm::{Communicator, ThreadComm, run_on_threads, thread_ranks};
 pub use decomposition::RankGrid;
 #[cfg(feature = "mpi")]
 pub use mpi_comm::MpiComm;
+pub use timed::{CommStats, Timed};
 
 use crate::error::{Error, Result};
 use crate::math::Vector;
@@ -119,6 +121,7 @@ impl<C: Communicator> DistributedSimulation<C> {
         let dims = sim.system.cell_list.grid().dims();
         let layout =
             Decomposition::new(grid, dims, sim.system.domain.periodic_axes(), comm.rank())?;
+        sim.system.cell_list.set_foreign(layout.foreign().to_vec());
         let predicted = sim.scene.integrator().needs_prediction();
         let mut halo = Halo {
             comm,
@@ -146,6 +149,17 @@ impl<C: Communicator> DistributedSimulation<C> {
     /// Number of ranks.
     pub fn ranks(&self) -> usize {
         self.grid.ranks()
+    }
+
+    /// This rank's communicator (e.g. a [`Timed`] one's counts).
+    pub fn communicator(&self) -> &C {
+        &self.halo.comm
+    }
+
+    /// This rank's communicator, for collective calls of the caller's own between steps
+    /// (every rank must make them in the same order).
+    pub fn communicator_mut(&mut self) -> &mut C {
+        &mut self.halo.comm
     }
 
     /// This rank's simulation: its own particles (between steps, no halo), its clock, its

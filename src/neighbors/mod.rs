@@ -44,6 +44,11 @@ pub(crate) struct CellList {
     unsorted: Vec<bool>,
     #[serde(skip)]
     scratch: Scratch,
+    /// Per cell, `true` for a cell whose particles are another rank's (a distributed run's
+    /// halo): the traversal skips the pairs between two such cells, whose forces only the
+    /// other rank keeps. Empty: every cell is this process' own.
+    #[serde(skip)]
+    foreign: Vec<bool>,
 }
 
 impl CellList {
@@ -59,7 +64,20 @@ impl CellList {
             movers: Vec::new(),
             unsorted: Vec::new(),
             scratch: Scratch::default(),
+            foreign: Vec::new(),
         }
+    }
+
+    /// Marks the cells another rank owns (one entry per cell; empty: none).
+    pub(crate) fn set_foreign(&mut self, foreign: Vec<bool>) {
+        debug_assert!(foreign.is_empty() || foreign.len() == self.grid.cell_count());
+        self.foreign = foreign;
+    }
+
+    /// Per cell, `true` if another rank owns it (empty: none does).
+    #[inline]
+    pub(crate) fn foreign(&self) -> &[bool] {
+        &self.foreign
     }
 
     /// The cell geometry.
@@ -182,7 +200,27 @@ impl CellList {
 
     /// Keeps only the particles of the cells for which `keep(cell)` holds (whole cells: a
     /// distributed run's halo), leaving the list a valid previous sort of what remains.
+    #[cfg_attr(not(test), allow(dead_code))]
     pub(crate) fn keep_cells(&mut self, particles: &mut Particles, keep: impl Fn(usize) -> bool) {
+        let mut runs: Vec<std::ops::Range<usize>> = Vec::new();
+        for c in (0..self.grid.cell_count()).filter(|&c| keep(c)) {
+            match runs.last_mut() {
+                Some(last) if last.end == c => last.end = c + 1,
+                _ => runs.push(c..c + 1),
+            }
+        }
+        self.keep_cell_runs(particles, &runs);
+    }
+
+    /// [`keep_cells`](Self::keep_cells) for the cells of `runs` (ascending, disjoint ranges of
+    /// cell indices): the kept particles are a few contiguous stretches of storage (a rank's
+    /// block is one stretch per row of cells, or one for a block of whole rows), moved down
+    /// one stretch at a time.
+    pub(crate) fn keep_cell_runs(
+        &mut self,
+        particles: &mut Particles,
+        runs: &[std::ops::Range<usize>],
+    ) {
         let cells = self.grid.cell_count();
         if self.cell_start.len() != cells + 1 || self.cell_start[cells] as usize != particles.len()
         {
@@ -190,21 +228,34 @@ impl CellList {
             self.forget();
             self.sort(particles);
         }
-        let kept: Vec<bool> = (0..cells).map(&keep).collect();
         let starts = &self.cell_start;
-        let mut flags = vec![false; particles.len()];
-        for c in (0..cells).filter(|&c| kept[c]) {
-            flags[starts[c] as usize..starts[c + 1] as usize].fill(true);
+        let mut ranges: Vec<std::ops::Range<usize>> = Vec::with_capacity(runs.len());
+        for cs in runs {
+            let r = starts[cs.start] as usize..starts[cs.end] as usize;
+            if r.is_empty() {
+                continue;
+            }
+            match ranges.last_mut() {
+                Some(last) if last.end == r.start => last.end = r.end,
+                _ => ranges.push(r),
+            }
         }
-        if flags.iter().all(|&f| f) {
+        if ranges.len() == 1 && ranges[0] == (0..particles.len()) {
             return;
         }
-        particles.retain(|k| flags[k]);
+        particles.keep_ranges(&ranges);
+        // New starts: a kept cell keeps its count, a dropped one becomes empty (in place).
         let mut sum = 0u32;
-        for (c, &keep) in kept.iter().enumerate() {
-            let count = self.cell_start[c + 1] - self.cell_start[c];
+        let mut runs = runs.iter().peekable();
+        let mut prev = self.cell_start[0];
+        for c in 0..cells {
+            while runs.peek().is_some_and(|cs| cs.end <= c) {
+                runs.next();
+            }
+            let count = self.cell_start[c + 1] - prev;
+            prev = self.cell_start[c + 1];
             self.cell_start[c] = sum;
-            if keep {
+            if runs.peek().is_some_and(|cs| cs.start <= c) {
                 sum += count;
             }
         }
@@ -511,6 +562,35 @@ mod tests {
 
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(64))]
+        /// Keeping some cells (a distributed run's halo dropped) leaves exactly the particles
+        /// and cell ranges of sorting the kept particles from scratch, and the list a valid
+        /// previous sort (the next incremental sort equals a fresh one).
+        #[test]
+        fn keeping_cells_equals_sorting_what_is_kept(
+            w in 1.5f64..9.0, h in 1.5f64..9.0, n in 0usize..300, seed in any::<u64>(),
+            modulus in 1usize..5, offset in 0usize..5,
+        ) {
+            let domain = Domain::periodic(w, h).unwrap();
+            let mut next = uniform(seed);
+            let mut p = Particles::default();
+            for k in 0..n {
+                let id = ((k * 7919) % n.max(1)) as u32;
+                p.push(ParticleId(id), SpeciesId(0), Vector::new(next() * w, next() * h), Vector::ZERO);
+            }
+            let mut list = CellList::new(CellGrid::new(&domain, 1.0));
+            list.sort(&mut p);
+            let keep = |c: usize| (c / 2 + offset) % modulus != 0;
+            let mut fresh = p.clone();
+            let grid = list.grid().clone();
+            fresh.retain(|k| keep(grid.cell_of(p.position[k])));
+            let mut fresh_list = CellList::new(CellGrid::new(&domain, 1.0));
+            fresh_list.sort(&mut fresh);
+            list.keep_cells(&mut p, keep);
+            prop_assert_eq!(ids_and_starts(&list, &p), ids_and_starts(&fresh_list, &fresh));
+            prop_assert_eq!(&p.position, &fresh.position);
+            check_incremental(&domain, &mut p, &mut list, seed ^ 1);
+        }
+
         /// Re-sorting after moves (the movers path) gives exactly the order and cell ranges of
         /// sorting from scratch, for small steps, jumps across the box, and many sorts in a row.
         #[test]

@@ -3,7 +3,10 @@
 //! From each cell `c`: the home-cell pairs `j > i` (storage order, i.e. `(cell, id)`), then
 //! the half stencil (right neighbour, then the row above from left to right) with the periodic
 //! shift of each neighbour, so every image pair within the cell side is met exactly once. A
-//! cell whose particles are all frozen skips its own pairs and its frozen neighbours.
+//! cell whose particles are all frozen skips its own pairs and its frozen neighbours; a cell
+//! another rank owns (a distributed run's halo, [`CellList::foreign`]) skips its own pairs and
+//! its neighbours that another rank owns, since those forces act only on the other rank's
+//! particles.
 //!
 //! [`run`] cuts the cells into blocks, one row each; block `r` writes the forces of its own row
 //! and of the row above, so the blocks run in phases (even rows, then odd rows, then the wrapped
@@ -74,7 +77,8 @@ pub(crate) const MAX_RANGES: usize = 6;
 /// Calls `f` for every non-empty cell of `cells` with its [`CellWork`], in cell order.
 /// `frozen` (per species index, empty: none) marks frozen species; a cell of frozen particles
 /// skips its own pairs and its frozen neighbours, since forces between frozen particles move
-/// nothing.
+/// nothing; a foreign cell of `list` (another rank's) skips its own pairs and its foreign
+/// neighbours.
 #[inline(always)]
 pub(crate) fn each_cell(
     list: &CellList,
@@ -86,6 +90,10 @@ pub(crate) fn each_cell(
     let grid = list.grid();
     let mut ranges: Vec<(usize, usize, Vector, Vector)> = Vec::with_capacity(MAX_RANGES);
     let any_frozen = frozen.contains(&true);
+    // A distributed run's halo cells: pairs between two of them act only on particles that
+    // another rank owns (and whose forces this rank drops), so they are skipped.
+    let foreign = list.foreign();
+    let is_foreign = |c: usize| foreign.get(c) == Some(&true);
     let all_frozen = |r: &Range<usize>| {
         any_frozen
             && species[r.clone()]
@@ -98,15 +106,17 @@ pub(crate) fn each_cell(
             continue;
         }
         let home_frozen = all_frozen(&home);
+        let home_foreign = is_foreign(c);
         ranges.clear();
         let mut candidates = 0;
-        if !home_frozen {
+        let home_pairs = !(home_frozen || home_foreign);
+        if home_pairs {
             candidates = home.len();
             ranges.push((home.start, home.end, Vector::ZERO, Vector::ZERO));
         }
         for e in grid.half_stencil(c) {
             let r = list.cell_range(e.cell as usize);
-            if home_frozen && all_frozen(&r) {
+            if (home_foreign && is_foreign(e.cell as usize)) || (home_frozen && all_frozen(&r)) {
                 continue;
             }
             candidates += r.len();
@@ -125,7 +135,7 @@ pub(crate) fn each_cell(
         }
         f(CellWork {
             home,
-            home_pairs: !home_frozen,
+            home_pairs,
             ranges: &ranges,
             candidates,
         });
