@@ -249,6 +249,11 @@ pub(crate) fn run<K: BlockKernel>(
             if clear && phase == 0 {
                 out.a.fill(Vector::ZERO);
             }
+            // A row without particles meets no pair (in a distributed run, most rows of the
+            // global grid belong to other ranks): skipped without visiting its cells.
+            if starts[r * nx] == starts[(r + 1) * nx] {
+                return (r, K::Sums::default());
+            }
             (r, kernel.block(input, list, r * nx..(r + 1) * nx, &mut out))
         };
         // One thread: no hand-off to the pool (a wake-up per phase).
