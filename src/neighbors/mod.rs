@@ -579,7 +579,7 @@ mod tests {
             }
             let mut list = CellList::new(CellGrid::new(&domain, 1.0));
             list.sort(&mut p);
-            let keep = |c: usize| (c / 2 + offset) % modulus != 0;
+            let keep = |c: usize| !(c / 2 + offset).is_multiple_of(modulus);
             let mut fresh = p.clone();
             let grid = list.grid().clone();
             fresh.retain(|k| keep(grid.cell_of(p.position[k])));
