@@ -33,6 +33,7 @@ mod launch;
 #[cfg(feature = "mpi")]
 mod mpi_comm;
 mod reduce;
+mod timed;
 mod view;
 
 pub use comm::{Communicator, ThreadComm, run_on_threads, thread_ranks};
@@ -40,6 +41,7 @@ pub use decomposition::RankGrid;
 pub use launch::{Processes, Run};
 #[cfg(feature = "mpi")]
 pub use mpi_comm::MpiComm;
+pub use timed::{CommStats, Timed};
 
 use crate::error::{Error, Result};
 use crate::math::Vector;
@@ -155,6 +157,7 @@ impl<C: Communicator> DistributedSimulation<C> {
         let dims = sim.system.cell_list.grid().dims();
         let layout =
             Decomposition::new(grid, dims, sim.system.domain.periodic_axes(), comm.rank())?;
+        sim.system.cell_list.set_foreign(layout.foreign().to_vec());
         let predicted = sim.scene.integrator().needs_prediction();
         let comm = StepComm::new(comm, layout.neighbours(), halo::EXCHANGES_PER_STEP);
         let mut halo = Halo {
@@ -200,6 +203,17 @@ impl<C: Communicator> DistributedSimulation<C> {
     /// Number of ranks.
     pub fn ranks(&self) -> usize {
         self.grid.ranks()
+    }
+
+    /// This rank's communicator (e.g. a [`Timed`] one's counts).
+    pub fn communicator(&self) -> &C {
+        &self.halo.comm.inner
+    }
+
+    /// This rank's communicator, for collective calls of the caller's own between steps
+    /// (every rank must make them in the same order).
+    pub fn communicator_mut(&mut self) -> &mut C {
+        &mut self.halo.comm.inner
     }
 
     /// This rank's simulation: its own particles (between steps, no halo), its clock, its
