@@ -3,7 +3,12 @@
 //! same fingerprint for 1, 2, 3 and 4 ranks (threads standing in for MPI processes; the same
 //! decomposition runs under `mpirun` with the `mpi` feature, see `.ci/run`).
 
+use dpd_rbc::blood::Suspension;
+use dpd_rbc::boundary::MembraneBarrier;
+use dpd_rbc::cells::barrier::BarrierStats;
 use dpd_rbc::distributed::{DistributedSimulation, GatheredParticles, RankGrid, run_on_threads};
+use dpd_rbc::forces::ExternalForce;
+use dpd_rbc::math::Vector;
 use dpd_rbc::scene::Scene;
 
 const STEPS: u64 = 500;
@@ -84,11 +89,145 @@ fn nothing_is_lost_between_ranks() {
     }
 }
 
+/// Everything a run with cells must agree on: the particles' fingerprint, the cells' membrane
+/// forces (bits), and the barrier's per-cell counters.
+#[derive(Debug, PartialEq)]
+struct CellState {
+    fingerprint: u64,
+    membrane_force: Vec<u64>,
+    barrier: Vec<BarrierStats>,
+}
+
+fn membrane_bits(forces: &[Vec<Vector>]) -> Vec<u64> {
+    forces
+        .iter()
+        .flatten()
+        .flat_map(|v| [v.x.to_bits(), v.y.to_bits()])
+        .collect()
+}
+
+fn serial_cells(scene: &Scene, steps: u64) -> CellState {
+    let mut sim = scene.build().unwrap();
+    sim.run(steps).unwrap();
+    let forces: Vec<Vec<Vector>> = sim
+        .cells()
+        .iter()
+        .map(|c| c.membrane_forces().to_vec())
+        .collect();
+    CellState {
+        fingerprint: GatheredParticles::of(&sim).fingerprint(),
+        membrane_force: membrane_bits(&forces),
+        barrier: sim
+            .boundary::<MembraneBarrier>()
+            .map(|b| b.per_cell().to_vec())
+            .unwrap_or_default(),
+    }
+}
+
+fn distributed_cells(scene: &Scene, ranks: usize, steps: u64, grid: Option<RankGrid>) -> CellState {
+    let states = run_on_threads(ranks, |comm| {
+        let sim = scene.build().unwrap();
+        let mut d = match grid {
+            Some(g) => DistributedSimulation::with_grid(sim, comm, g).unwrap(),
+            None => DistributedSimulation::new(sim, comm).unwrap(),
+        };
+        d.run(steps).unwrap();
+        let forces = d.membrane_forces().unwrap();
+        let barrier = d.barrier_stats().unwrap().unwrap_or_default();
+        let print = d.gather().unwrap().map(|g| g.fingerprint());
+        print.map(|fingerprint| CellState {
+            fingerprint,
+            membrane_force: membrane_bits(&forces),
+            barrier,
+        })
+    });
+    states.into_iter().next().flatten().expect("rank 0 gathers")
+}
+
+/// The paper's parachute (one cell, walls, body force, cytosol): particles, membrane forces and
+/// barrier counters after 500 steps are one process' on 1 to 4 ranks, and on a 2 x 2 grid whose
+/// ranks split the cell.
+#[test]
+fn parachute_is_bit_identical_on_1_to_4_ranks() {
+    let s = scene("parachute.toml");
+    let one = serial_cells(&s, STEPS);
+    assert!(
+        one.barrier[0].bounces > 0,
+        "the barrier must act: {:?}",
+        one.barrier
+    );
+    assert_eq!(one.barrier[0].leaks, 0);
+    for ranks in 1..=4 {
+        assert_eq!(
+            distributed_cells(&s, ranks, STEPS, None),
+            one,
+            "{ranks} ranks"
+        );
+    }
+    let grid = RankGrid::new(2, 2).unwrap();
+    assert_eq!(
+        distributed_cells(&s, 4, STEPS, Some(grid)),
+        one,
+        "2 x 2 ranks"
+    );
+}
+
+/// A packed suspension (a 20 x 20 um vessel at haematocrit 0.3: several cells in contact
+/// range, membrane contact and barrier between cells): bit-identical on 1 to 4 ranks.
+#[test]
+fn suspension_is_bit_identical_on_1_to_4_ranks() {
+    let (s, _, packed) = Suspension {
+        length: 20.0,
+        ..Suspension::default()
+    }
+    .scene()
+    .unwrap();
+    assert!(packed.cells.len() >= 4, "{}", packed.cells.len());
+    let one = serial_cells(&s, STEPS);
+    assert!(
+        one.barrier
+            .iter()
+            .all(|b| b.leaks == 0 && b.bead_crossings == 0)
+    );
+    for ranks in 1..=4 {
+        assert_eq!(
+            distributed_cells(&s, ranks, STEPS, None),
+            one,
+            "{ranks} ranks"
+        );
+    }
+    let grid = RankGrid::new(1, 2).unwrap();
+    assert_eq!(
+        distributed_cells(&s, 2, STEPS, Some(grid)),
+        one,
+        "1 x 2 ranks"
+    );
+}
+
+/// Every bead is counted once (by the rank owning its cell-list cell) though every rank
+/// holds them all.
+#[test]
+fn beads_are_gathered_once() {
+    let s = scene("parachute.toml");
+    let n = s.build().unwrap().particles().len();
+    let counts = run_on_threads(3, |comm| {
+        let mut d = DistributedSimulation::new(s.build().unwrap(), comm).unwrap();
+        d.run(20).unwrap();
+        let total = d.particle_count().unwrap();
+        let gathered = d.gather().unwrap().map(|g| g.len());
+        (total, gathered)
+    });
+    assert!(counts.iter().all(|&(t, _)| t == n), "{counts:?} != {n}");
+    assert_eq!(counts[0].1, Some(n));
+}
+
 #[test]
 fn scenes_that_are_not_yet_distributed_are_refused_naming_the_part() {
-    let s = scene("parachute.toml");
+    // A user's force acts on any particle by id: not yet distributed.
+    let s = scene("fluid.toml");
     let e = run_on_threads(2, |comm| {
-        DistributedSimulation::new(s.build().unwrap(), comm)
+        let sim = s.builder().force(ExternalForce::new()).build().unwrap();
+        DistributedSimulation::new(sim, comm)
             .err()
             .map(|e| e.to_string())
     });

@@ -45,6 +45,20 @@ impl MembraneBarrier {
     }
 }
 
+impl MembraneBarrier {
+    /// Runs the barrier of `cells` on the particles of `input` (in its order) and adds the
+    /// step's counters (a distributed run calls it on the particles it gathered).
+    pub(crate) fn run(&mut self, cells: &[crate::cells::Cell], input: &mut BarrierInput<'_>) {
+        let mut step = vec![BarrierStats::default(); cells.len()];
+        barrier::apply(cells, input, &mut step);
+        self.per_cell.resize(cells.len(), BarrierStats::default());
+        for (total, s) in self.per_cell.iter_mut().zip(step) {
+            *total += s;
+            self.stats += s;
+        }
+    }
+}
+
 impl Boundary for MembraneBarrier {
     fn name(&self) -> &'static str {
         "membrane-barrier"
@@ -83,13 +97,7 @@ impl Boundary for MembraneBarrier {
             is_membrane: &system.is_membrane,
             bead_index: &idx,
         };
-        let mut step = vec![BarrierStats::default(); cells];
-        barrier::apply(&system.cells, &mut input, &mut step);
-        self.per_cell.resize(cells, BarrierStats::default());
-        for (total, s) in self.per_cell.iter_mut().zip(step) {
-            *total += s;
-            self.stats += s;
-        }
+        self.run(&system.cells, &mut input);
         Ok(())
     }
 

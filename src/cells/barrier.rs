@@ -318,6 +318,57 @@ pub(crate) fn apply(cells: &[Cell], input: &mut BarrierInput<'_>, stats: &mut [B
     }
 }
 
+/// The fluid particles (storage indices, ascending) whose path over the step meets the box of a
+/// cell's membrane: the only ones [`apply`] reads or changes (it lists the cells near a path and
+/// tests each box the same way; every other particle it passes over). A distributed run
+/// gathers exactly these from every rank to run the barrier on them in one order.
+pub(crate) fn candidates(cells: &[Cell], input: &BarrierInput<'_>) -> Vec<usize> {
+    let boxes: Vec<(Vector, Vector, Vector)> = input
+        .bead_index
+        .iter()
+        .map(|idx| {
+            let (old, new, _) = bead_chains(input, idx);
+            let (lo, hi) = bounding_box(old.iter().chain(new.iter()).copied());
+            (lo, hi, 0.5 * (lo + hi))
+        })
+        .collect();
+    let d = *input.domain;
+    let dt = input.dt;
+    let plain: Vec<(Vector, Vector)> = boxes.iter().map(|&(lo, hi, _)| (lo, hi)).collect();
+    let bins = (cells.len() > 1 && d.sliding().is_none())
+        .then(|| CellBins::new(&d, &plain, BIN_SIDE, BIN_MARGIN));
+    let all: Vec<usize> = (0..cells.len()).collect();
+    let mut out = Vec::new();
+    for i in 0..input.position.len() {
+        let sp = input.species[i].index();
+        if input.inv_mass[sp] == 0.0 || input.is_membrane[sp] {
+            continue;
+        }
+        let p0_raw = input.previous[i];
+        let dp = d.minimum_image(input.position[i] - p0_raw);
+        let listed: &[usize] = match &bins {
+            Some(b) if dp.abs().max_element() < BIN_MARGIN => b.at(p0_raw),
+            _ => &all,
+        };
+        let near = listed.iter().any(|&c| {
+            let (lo, hi, origin) = boxes[c];
+            let off = d.minimum_image(p0_raw - origin) - (p0_raw - origin);
+            let p0 = p0_raw + off;
+            let u = d.image_velocity_between(p0, p0_raw);
+            let p1 = if u != Vector::ZERO {
+                p0 + dp + u * dt
+            } else {
+                p0 + dp
+            };
+            !(p0.max(p1).cmplt(lo).any() || p0.min(p1).cmpgt(hi).any())
+        });
+        if near {
+            out.push(i);
+        }
+    }
+    out
+}
+
 /// Beads of one cell inside another's new membrane: counted for the cell crossed.
 fn count_bead_crossings(frames: &[Frame], d: &Domain, dt: Real, stats: &mut [BarrierStats]) {
     for (b, fb) in frames.iter().enumerate() {

@@ -71,6 +71,12 @@ impl Cell {
         &self.beads
     }
 
+    /// The membrane forces of the last sub-step, in ring order (`kT / r_c`): the force the
+    /// next step's first sub-step kicks the beads with.
+    pub fn membrane_forces(&self) -> &[Vector] {
+        &self.membrane_force
+    }
+
     /// The membrane energy model.
     pub fn model(&self) -> &MembraneModel {
         &self.model

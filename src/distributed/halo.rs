@@ -19,6 +19,9 @@ pub(crate) struct Halo<C> {
     pub(crate) layout: Decomposition,
     /// Whether the particles carry a predicted velocity.
     pub(crate) predicted: bool,
+    /// Whether every rank holds every membrane bead (a scene with cells): beads then neither
+    /// migrate nor enter the halo, and stay when it is dropped (`distributed::cells`).
+    pub(crate) beads: bool,
 }
 
 impl<C: Communicator> Halo<C> {
@@ -70,6 +73,11 @@ impl<C: Communicator> Halo<C> {
                 self.predicted.then(|| vector(r, 5)),
             );
         }
+        // The start-of-step positions were read by the barrier already; arrivals only need
+        // the slots (the next step copies them from the positions).
+        if !p.previous_position.is_empty() {
+            p.previous_position.resize(p.len(), Vector::ZERO);
+        }
         Ok(data.len() / size)
     }
 
@@ -115,6 +123,16 @@ impl<C: Communicator> Exchange for Halo<C> {
             } else {
                 (0..old_len).map(|k| (k, grid.cell_of(pos[k]))).collect()
             }
+        };
+        let candidates = if self.beads {
+            let bead = &system.is_membrane;
+            let species = &system.particles.species;
+            candidates
+                .into_iter()
+                .filter(|&(k, _)| !bead[species[k].index()])
+                .collect()
+        } else {
+            candidates
         };
         // Migration: a particle whose cell now belongs to a neighbour is sent to it. It moved
         // less than a cell, so it lies in this rank's halo and stays here as a copy until the
@@ -185,11 +203,48 @@ impl<C: Communicator> Exchange for Halo<C> {
         }
         let me = self.layout.me();
         let layout = &self.layout;
-        system
-            .cell_list
-            .keep_cells(&mut system.particles, |c| layout.owner(c) == me);
+        if self.beads {
+            let bead = &system.is_membrane;
+            system.cell_list.keep_cells_or(
+                &mut system.particles,
+                |c| layout.owner(c) == me,
+                |p, k| bead[p.species[k].index()],
+            );
+        } else {
+            system
+                .cell_list
+                .keep_cells(&mut system.particles, |c| layout.owner(c) == me);
+        }
         if system.track_index {
             system.rebuild_index();
+        }
+    }
+
+    fn spans_ranks(&self, boundary: &dyn crate::boundary::Boundary) -> bool {
+        self.beads && boundary.name() == "membrane-barrier"
+    }
+
+    fn apply_boundary(
+        &mut self,
+        boundary: &mut dyn crate::boundary::Boundary,
+        system: &mut System,
+    ) -> Result<()> {
+        let any: &mut dyn std::any::Any = boundary;
+        match any.downcast_mut::<crate::boundary::MembraneBarrier>() {
+            Some(b) => self.distributed_barrier(b, system),
+            None => Err(Error::invalid(
+                "boundary",
+                "membrane-barrier",
+                "a distributed run needs the built-in membrane barrier",
+            )),
+        }
+    }
+
+    fn share_forces(&mut self, system: &mut System) -> Result<()> {
+        if self.beads {
+            self.share_bead_forces(system)
+        } else {
+            Ok(())
         }
     }
 }

@@ -21,6 +21,7 @@
 //! Ranks talk through a [`Communicator`]: [`ThreadComm`] (threads of one program, always
 //! available) or, with the `mpi` feature, `MpiComm` (MPI processes started by `mpirun`).
 
+mod cells;
 mod comm;
 mod decomposition;
 mod halo;
@@ -32,6 +33,8 @@ pub use decomposition::RankGrid;
 #[cfg(feature = "mpi")]
 pub use mpi_comm::MpiComm;
 
+use crate::boundary::MembraneBarrier;
+use crate::cells::barrier::BarrierStats;
 use crate::error::{Error, Result};
 use crate::math::Vector;
 use crate::particles::{ParticleId, SpeciesId};
@@ -41,8 +44,14 @@ use halo::Halo;
 
 /// Forces and boundaries a distributed run supports (each acts particle by particle, or is the
 /// pair force the halo serves).
-const SUPPORTED_FORCES: &[&str] = &["dpd", "body-force"];
-const SUPPORTED_BOUNDARIES: &[&str] = &["wall-bounce-back", "periodic-wrap"];
+const SUPPORTED_FORCES: &[&str] = &[
+    "dpd",
+    "body-force",
+    "membrane",
+    "membrane-contact",
+    "membrane-viscosity",
+];
+const SUPPORTED_BOUNDARIES: &[&str] = &["wall-bounce-back", "periodic-wrap", "membrane-barrier"];
 
 /// One rank's part of a simulation decomposed over ranks.
 ///
@@ -110,9 +119,6 @@ impl<C: Communicator> DistributedSimulation<C> {
                 return Err(unsupported("boundary", name));
             }
         }
-        if !sim.system.cells.is_empty() {
-            return Err(unsupported("part", "cells"));
-        }
         if sim.system.domain.sliding().is_some() {
             return Err(unsupported("boundary", "lees-edwards"));
         }
@@ -124,6 +130,7 @@ impl<C: Communicator> DistributedSimulation<C> {
             comm,
             layout,
             predicted,
+            beads: !sim.system.cells.is_empty(),
         };
         {
             use crate::simulation::Exchange;
@@ -187,6 +194,9 @@ impl<C: Communicator> DistributedSimulation<C> {
         let p = &self.sim.system.particles;
         let mut data = Vec::with_capacity(p.len() * 56);
         for k in 0..p.len() {
+            if !self.holds_as_owner(k) {
+                continue;
+            }
             let word = u64::from(p.id[k].0) | (u64::from(p.species[k].0) << 32);
             data.extend_from_slice(&word.to_le_bytes());
             for v in [p.position[k], p.velocity[k], p.force[k]] {
@@ -228,7 +238,9 @@ impl<C: Communicator> DistributedSimulation<C> {
 
     /// The number of particles on every rank together (collective).
     pub fn particle_count(&mut self) -> Result<usize> {
-        let n = self.sim.system.particles.len() as u64;
+        let n = (0..self.sim.system.particles.len())
+            .filter(|&k| self.holds_as_owner(k))
+            .count() as u64;
         let all = self.halo.comm.all_gather(n.to_le_bytes().to_vec())?;
         let mut total = 0u64;
         for part in all {
@@ -237,6 +249,79 @@ impl<C: Communicator> DistributedSimulation<C> {
             total += u64::from_le_bytes(b);
         }
         Ok(total as usize)
+    }
+}
+
+impl<C: Communicator> DistributedSimulation<C> {
+    /// `true` if this rank reports particle `k` in the gathers: every particle it holds but a
+    /// bead outside its own cells (every rank holds every bead; the owner of its cell reports
+    /// it).
+    fn holds_as_owner(&self, k: usize) -> bool {
+        let s = &self.sim.system;
+        !self.halo.beads || !cells::is_bead(s, k) || self.halo.owns_cell_of(s, k)
+    }
+
+    /// The membrane barrier's counters of each cell since the build, for the whole run
+    /// (collective; `None` without a barrier). Every rank runs the barrier on every particle
+    /// near a membrane (see the module docs), so each holds the run's counters once: they are
+    /// checked equal over the ranks and returned once, not summed (which would count every
+    /// event once per rank).
+    pub fn barrier_stats(&mut self) -> Result<Option<Vec<BarrierStats>>> {
+        let mine = self
+            .sim
+            .boundary::<MembraneBarrier>()
+            .map(|b| b.per_cell().to_vec());
+        let mut data = Vec::new();
+        if let Some(stats) = &mine {
+            for s in stats {
+                for w in [
+                    s.candidates,
+                    s.sweeps,
+                    s.bounces,
+                    s.sticks,
+                    s.leaks,
+                    s.bead_crossings,
+                ] {
+                    data.extend_from_slice(&w.to_le_bytes());
+                }
+            }
+        }
+        let all = self.halo.comm.all_gather(data)?;
+        if all.iter().any(|d| *d != all[0]) {
+            return Err(Error::Communication {
+                rank: self.rank(),
+                operation: "barrier counters",
+                reason: "the ranks' barrier counters differ".into(),
+            });
+        }
+        Ok(mine)
+    }
+
+    /// Every cell's membrane force (ring order, `kT / r_c`) at the end of the last sub-step,
+    /// for the whole run (collective). Every rank sub-steps every cell the same way: the
+    /// forces are checked bit-equal over the ranks and returned once.
+    pub fn membrane_forces(&mut self) -> Result<Vec<Vec<Vector>>> {
+        let forces: Vec<Vec<Vector>> = self
+            .sim
+            .system
+            .cells
+            .iter()
+            .map(|c| c.membrane_forces().to_vec())
+            .collect();
+        let mut data = Vec::new();
+        for v in forces.iter().flatten() {
+            data.extend_from_slice(&v.x.to_bits().to_le_bytes());
+            data.extend_from_slice(&v.y.to_bits().to_le_bytes());
+        }
+        let all = self.halo.comm.all_gather(data)?;
+        if all.iter().any(|d| *d != all[0]) {
+            return Err(Error::Communication {
+                rank: self.rank(),
+                operation: "membrane forces",
+                reason: "the ranks' membrane forces differ".into(),
+            });
+        }
+        Ok(forces)
     }
 }
 

@@ -211,6 +211,44 @@ impl CellList {
         self.cell_start[cells] = sum;
     }
 
+    /// Like [`keep_cells`](Self::keep_cells), but also keeps every particle `k` with
+    /// `also(k)` in the cells it drops (the storage stays sorted by cell).
+    pub(crate) fn keep_cells_or(
+        &mut self,
+        particles: &mut Particles,
+        keep: impl Fn(usize) -> bool,
+        also: impl Fn(&Particles, usize) -> bool,
+    ) {
+        let cells = self.grid.cell_count();
+        if self.cell_start.len() != cells + 1 || self.cell_start[cells] as usize != particles.len()
+        {
+            self.forget();
+            self.sort(particles);
+        }
+        let mut flags = vec![false; particles.len()];
+        let mut counts = vec![0u32; cells];
+        for c in 0..cells {
+            let range = self.cell_start[c] as usize..self.cell_start[c + 1] as usize;
+            let kept = keep(c);
+            for k in range {
+                if kept || also(particles, k) {
+                    flags[k] = true;
+                    counts[c] += 1;
+                }
+            }
+        }
+        if flags.iter().all(|&f| f) {
+            return;
+        }
+        particles.retain(|k| flags[k]);
+        let mut sum = 0u32;
+        for (c, n) in counts.into_iter().enumerate() {
+            self.cell_start[c] = sum;
+            sum += n;
+        }
+        self.cell_start[cells] = sum;
+    }
+
     /// Counting sort of every particle by `cell_of` into `order` and `cell_start` (the order
     /// inside a cell is then fixed by the id sort).
     fn place_all(&mut self, n: usize) {

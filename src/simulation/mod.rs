@@ -167,7 +167,12 @@ impl Simulation {
         }
         for b in &mut self.boundaries {
             let t = Instant::now();
-            let r = b.apply(&mut self.system);
+            let r = match exchange.as_deref_mut() {
+                Some(x) if x.spans_ranks(b.as_ref()) => {
+                    x.apply_boundary(&mut **b, &mut self.system)
+                }
+                _ => b.apply(&mut self.system),
+            };
             self.timings.add(b.stage(), t.elapsed());
             r.map_err(|e| with_hint(e, &self.report))?;
         }
@@ -191,6 +196,7 @@ impl Simulation {
         self.evaluate_forces()?;
         if let Some(x) = exchange {
             let t = Instant::now();
+            x.share_forces(&mut self.system)?;
             x.drop_halo(&mut self.system);
             self.timings
                 .add(Stage::Custom("halo-exchange"), t.elapsed());
@@ -332,6 +338,22 @@ pub(crate) trait Exchange {
     fn fill_halo(&mut self, system: &mut System) -> Result<()>;
     /// After the forces: removes the halo, leaving the particles this rank owns.
     fn drop_halo(&mut self, system: &mut System);
+    /// `true` if `boundary` acts across ranks and runs by [`apply_boundary`](Self::apply_boundary)
+    /// (default: none does).
+    fn spans_ranks(&self, boundary: &dyn Boundary) -> bool {
+        let _ = boundary;
+        false
+    }
+    /// Runs a boundary that acts across ranks in place of its own `apply`.
+    fn apply_boundary(&mut self, boundary: &mut dyn Boundary, system: &mut System) -> Result<()> {
+        boundary.apply(system)
+    }
+    /// After the forces, before the halo is dropped: completes the forces of particles that
+    /// this rank holds but whose pair forces another rank computed (default: nothing).
+    fn share_forces(&mut self, system: &mut System) -> Result<()> {
+        let _ = system;
+        Ok(())
+    }
 }
 
 /// An [`Error::Unstable`] from a part, with the scene's time-step summary added to its hint.
