@@ -9,11 +9,13 @@
 //! ```
 //!
 //! The default scene is a periodic box of the paper's plasma (`--width x --height` at density 6,
-//! 60,000 particles); `--scene FILE` runs a scene file instead (fluids, body forces, flat walls).
+//! 60,000 particles); `--scene FILE` runs a scene file instead (fluids, body forces, flat walls, cells).
 //! Rank 0 prints the summary (or `--json`), and writes `particles.csv` (the gathered state, with
 //! each particle's rank) and `decomposition.svg` (the particles coloured by rank) under `--out`.
 //! `--check` also runs the scene on one process and compares the fingerprints of the whole
-//! state (and the speed: `speedup` is one process' time over the decomposed run's).
+//! state (and the speed: `speedup` is one process' time over the decomposed run's); with cells,
+//! also the cells' fingerprint (every membrane force's bits and the barrier's per-cell
+//! counters: bounces, leaks, bead crossings).
 
 mod common;
 
@@ -23,9 +25,12 @@ use std::time::Instant;
 
 use clap::Parser;
 use common::{Common, Series, fail};
+use dpd_rbc::boundary::MembraneBarrier;
+use dpd_rbc::cells::barrier::BarrierStats;
 use dpd_rbc::distributed::{
     Communicator, DistributedSimulation, GatheredParticles, RankGrid, run_on_threads,
 };
+use dpd_rbc::math::Vector;
 use dpd_rbc::presets::PlasmaBox;
 use dpd_rbc::scene::Scene;
 
@@ -95,6 +100,51 @@ struct Outcome {
     seconds: f64,
     /// Rank 0's wall time per stage (s).
     stages: Vec<(String, f64)>,
+    /// The cells' fingerprint ([`cells_print`]).
+    cells: u64,
+}
+
+/// FNV-1a 64 over every cell's membrane forces (IEEE-754 bits, ring order) and the barrier's
+/// per-cell counters: equal cell states, equal numbers.
+fn cells_print(forces: &[Vec<Vector>], barrier: &[BarrierStats]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |w: u64| {
+        for b in w.to_le_bytes() {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+    };
+    for v in forces.iter().flatten() {
+        eat(v.x.to_bits());
+        eat(v.y.to_bits());
+    }
+    for s in barrier {
+        for w in [
+            s.candidates,
+            s.sweeps,
+            s.bounces,
+            s.sticks,
+            s.leaks,
+            s.bead_crossings,
+        ] {
+            eat(w);
+        }
+    }
+    h
+}
+
+/// The cells' fingerprint of one process.
+fn serial_cells_print(sim: &dpd_rbc::simulation::Simulation) -> u64 {
+    let forces: Vec<Vec<Vector>> = sim
+        .cells()
+        .iter()
+        .map(|c| c.membrane_forces().to_vec())
+        .collect();
+    let barrier = sim
+        .boundary::<MembraneBarrier>()
+        .map(|b| b.per_cell().to_vec())
+        .unwrap_or_default();
+    cells_print(&forces, &barrier)
 }
 
 /// The decomposed run on this rank; `Some` on rank 0.
@@ -111,6 +161,9 @@ fn run_rank<C: Communicator>(scene: &Scene, comm: C, args: &Args) -> Option<Outc
     let t = Instant::now();
     d.run(args.steps).unwrap_or_else(|e| fail(e));
     let seconds = t.elapsed().as_secs_f64();
+    let forces = d.membrane_forces().unwrap_or_else(|e| fail(e));
+    let barrier = d.barrier_stats().unwrap_or_else(|e| fail(e));
+    let cells = cells_print(&forces, &barrier.unwrap_or_default());
     let state = d.gather().unwrap_or_else(|e| fail(e))?;
     let stages = d
         .local()
@@ -125,6 +178,7 @@ fn run_rank<C: Communicator>(scene: &Scene, comm: C, args: &Args) -> Option<Outc
         grid: d.grid(),
         seconds,
         stages,
+        cells,
     })
 }
 
@@ -162,6 +216,7 @@ fn main() {
         (
             GatheredParticles::of(&sim).fingerprint(),
             t.elapsed().as_secs_f64(),
+            serial_cells_print(&sim),
         )
     });
     let out = args.common.out_dir();
@@ -178,7 +233,9 @@ fn main() {
         "particle_steps_per_second": particle_steps / o.seconds,
         "fingerprint": format!("{fingerprint:016x}"),
         "serial_fingerprint": serial.map(|s| format!("{:016x}", s.0)),
-        "bit_identical": serial.map(|s| s.0 == fingerprint),
+        "bit_identical": serial.map(|s| s.0 == fingerprint && s.2 == o.cells),
+        "cells_fingerprint": format!("{:016x}", o.cells),
+        "serial_cells_fingerprint": serial.map(|s| format!("{:016x}", s.2)),
         "serial_seconds": serial.map(|s| s.1),
         "speedup": serial.map(|s| s.1 / o.seconds),
         "rank0_stage_seconds": o.stages.iter().map(|(s, t)| (s.clone(), serde_json::json!(t))).collect::<serde_json::Map<_, _>>(),
@@ -206,10 +263,11 @@ fn main() {
             .map(|(s, t)| format!("{s} {t:.2}"))
             .collect();
         println!("rank 0 stages (s): {}", stages.join(", "));
-        if let Some((s, t)) = serial {
+        println!("cells fingerprint {:016x}", o.cells);
+        if let Some((s, t, c)) = serial {
             println!(
-                "one process: {s:016x} ({}), {t:.2} s, speed-up {:.2}",
-                if s == fingerprint {
+                "one process: {s:016x}, cells {c:016x} ({}), {t:.2} s, speed-up {:.2}",
+                if s == fingerprint && c == o.cells {
                     "bit-identical"
                 } else {
                     "DIFFERENT"
@@ -219,7 +277,7 @@ fn main() {
         }
         println!("wrote {}", out.display());
     }
-    if serial.is_some_and(|s| s.0 != fingerprint) {
+    if serial.is_some_and(|s| s.0 != fingerprint || s.2 != o.cells) {
         std::process::exit(1);
     }
 }

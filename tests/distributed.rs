@@ -172,17 +172,23 @@ fn parachute_is_bit_identical_on_1_to_4_ranks() {
     );
 }
 
-/// A packed suspension (a 20 x 20 um vessel at haematocrit 0.3: several cells in contact
-/// range, membrane contact and barrier between cells): bit-identical on 1 to 4 ranks.
+/// A packed suspension (`suspension.toml`: a 20 x 20 um vessel at haematocrit 0.3, 6 cells,
+/// membrane contact and the barrier between cells): bit-identical on 1 to 4 ranks.
 #[test]
 fn suspension_is_bit_identical_on_1_to_4_ranks() {
-    let (s, _, packed) = Suspension {
+    let s = scene("suspension.toml");
+    // The file is the packed vessel written out.
+    let (packed, _, packing) = Suspension {
         length: 20.0,
         ..Suspension::default()
     }
-    .scene()
+    .build()
     .unwrap();
-    assert!(packed.cells.len() >= 4, "{}", packed.cells.len());
+    assert_eq!(packing.cells.len(), 6);
+    assert_eq!(
+        GatheredParticles::of(&s.build().unwrap()),
+        GatheredParticles::of(&packed)
+    );
     let one = serial_cells(&s, STEPS);
     assert!(
         one.barrier
@@ -264,5 +270,55 @@ fn the_local_share_holds_only_its_own_cells() {
     for (rank, xs) in sizes {
         let (lo, hi) = if rank == 0 { (0.0, 5.0) } else { (5.0, 10.0) };
         assert!(xs.iter().all(|&x| (lo..hi).contains(&x)), "rank {rank}");
+    }
+}
+
+/// A membrane whose rest length is 0.4 of its bonds (they start at 2.5 l0): on every rank of a
+/// distributed run the guard stops the first step with `Error::Unstable` naming the step, a
+/// bead of the cell and the quantity "bond length".
+#[test]
+fn an_unstable_membrane_is_named_on_the_rank_that_finds_it() {
+    use dpd_rbc::prelude::*;
+    let build = || {
+        let mut species = SpeciesTable::new();
+        let plasma = species.add(Species::new("plasma"));
+        let membrane = species.add(Species::new("membrane"));
+        let shape = dpd_rbc::presets::deflated_shape(0.65, 80).unwrap();
+        let l = dpd_rbc::membrane::ring::perimeter(&shape).unwrap() / shape.len() as f64;
+        let mut cell = dpd_rbc::cells::CellConfig::new(shape, Vector::new(8.0, 8.0), membrane);
+        cell.rest_length = Some(0.4 * l);
+        cell.params.k_spring = 1.0;
+        let m = InteractionMatrix::new()
+            .with(plasma, plasma, PairParams::new(25.0, 4.5))
+            .with(membrane, membrane, PairParams::new(0.0, 0.0))
+            .with(membrane, plasma, PairParams::new(0.0, 4.5));
+        Simulation::builder()
+            .domain(Domain::periodic(16.0, 16.0).unwrap())
+            .species(species)
+            .interactions(m)
+            .fill(plasma, 3.0)
+            .cell(cell)
+            .build()
+            .unwrap()
+    };
+    let beads: Vec<ParticleId> = build().cells()[0].beads().to_vec();
+    let errors = run_on_threads(2, |comm| {
+        let mut d = DistributedSimulation::new(build(), comm).unwrap();
+        d.step().err()
+    });
+    for e in errors {
+        match e {
+            Some(Error::Unstable {
+                step,
+                particle,
+                quantity,
+                ..
+            }) => {
+                assert_eq!(step, 1);
+                assert_eq!(quantity, "bond length");
+                assert!(beads.contains(&particle), "{particle:?} is not a bead");
+            }
+            other => panic!("expected Unstable, got {other:?}"),
+        }
     }
 }

@@ -14,9 +14,12 @@
 //! for any rank grid and thread count (`tests/distributed.rs`).
 //!
 //! What runs distributed today: fluids, body forces, flat walls of frozen particles with
-//! bounce-back, periodic axes. Scenes with cells, Lees–Edwards sliding, the adaptive near-wall
-//! force or walls from geometry are refused at [`DistributedSimulation::new`] with a typed error
-//! naming the part.
+//! bounce-back, periodic axes, and cells (membrane sub-steps, the membrane barrier, contact,
+//! membrane viscosity): every rank holds every cell's beads and runs the cell stages on all of
+//! them, a bead's force comes from the rank owning its cell, and the barrier runs on the fluid
+//! near a membrane gathered from every rank in one process' order (`cells.rs`). Lees–Edwards
+//! sliding, the adaptive near-wall force, walls from geometry and user parts are refused at
+//! [`DistributedSimulation::new`] with a typed error naming the part.
 //!
 //! Ranks talk through a [`Communicator`]: [`ThreadComm`] (threads of one program, always
 //! available) or, with the `mpi` feature, `MpiComm` (MPI processes started by `mpirun`).
@@ -379,6 +382,6 @@ fn unsupported(kind: &'static str, name: &str) -> Error {
     Error::invalid(
         kind,
         name,
-        "not yet supported by a distributed run (fluids, body forces, flat walls and periodic axes are)",
+        "not yet supported by a distributed run (fluids, body forces, flat walls, periodic axes and cells are)",
     )
 }
