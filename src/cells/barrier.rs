@@ -154,11 +154,11 @@ impl Frame {
 /// Paths longer than this (`r_c`) in one step are tested against every cell, not only those
 /// listed near their start (a particle that fast is stopped by the stability guard anyway: this
 /// is its default bound on a step's displacement).
-const BIN_MARGIN: Real = crate::defaults::MAX_DISPLACEMENT;
+pub(crate) const BIN_MARGIN: Real = crate::defaults::MAX_DISPLACEMENT;
 
 /// Side of the bins listing the cells near a particle (`r_c`): about the cell-list's, so a
 /// particle away from every membrane finds an empty bin.
-const BIN_SIDE: Real = 1.0;
+pub(crate) const BIN_SIDE: Real = 1.0;
 
 /// A cell a particle's path may meet: its index, the shift from the working frame to the
 /// cell's frame at the start of the step and the velocity of that frame relative to the working
@@ -316,57 +316,6 @@ pub(crate) fn apply(cells: &[Cell], input: &mut BarrierInput<'_>, stats: &mut [B
     if cells.len() > 1 {
         count_bead_crossings(&frames, &d, dt, stats);
     }
-}
-
-/// The fluid particles (storage indices, ascending) whose path over the step meets the box of a
-/// cell's membrane: the only ones [`apply`] reads or changes (it lists the cells near a path and
-/// tests each box the same way; every other particle it passes over). A distributed run
-/// gathers exactly these from every rank to run the barrier on them in one order.
-pub(crate) fn candidates(cells: &[Cell], input: &BarrierInput<'_>) -> Vec<usize> {
-    let boxes: Vec<(Vector, Vector, Vector)> = input
-        .bead_index
-        .iter()
-        .map(|idx| {
-            let (old, new, _) = bead_chains(input, idx);
-            let (lo, hi) = bounding_box(old.iter().chain(new.iter()).copied());
-            (lo, hi, 0.5 * (lo + hi))
-        })
-        .collect();
-    let d = *input.domain;
-    let dt = input.dt;
-    let plain: Vec<(Vector, Vector)> = boxes.iter().map(|&(lo, hi, _)| (lo, hi)).collect();
-    let bins = (cells.len() > 1 && d.sliding().is_none())
-        .then(|| CellBins::new(&d, &plain, BIN_SIDE, BIN_MARGIN));
-    let all: Vec<usize> = (0..cells.len()).collect();
-    let mut out = Vec::new();
-    for i in 0..input.position.len() {
-        let sp = input.species[i].index();
-        if input.inv_mass[sp] == 0.0 || input.is_membrane[sp] {
-            continue;
-        }
-        let p0_raw = input.previous[i];
-        let dp = d.minimum_image(input.position[i] - p0_raw);
-        let listed: &[usize] = match &bins {
-            Some(b) if dp.abs().max_element() < BIN_MARGIN => b.at(p0_raw),
-            _ => &all,
-        };
-        let near = listed.iter().any(|&c| {
-            let (lo, hi, origin) = boxes[c];
-            let off = d.minimum_image(p0_raw - origin) - (p0_raw - origin);
-            let p0 = p0_raw + off;
-            let u = d.image_velocity_between(p0, p0_raw);
-            let p1 = if u != Vector::ZERO {
-                p0 + dp + u * dt
-            } else {
-                p0 + dp
-            };
-            !(p0.max(p1).cmplt(lo).any() || p0.min(p1).cmpgt(hi).any())
-        });
-        if near {
-            out.push(i);
-        }
-    }
-    out
 }
 
 /// Beads of one cell inside another's new membrane: counted for the cell crossed.

@@ -20,7 +20,7 @@
 //! inside it are removed and the inside is filled with cytosol at the requested density.
 
 pub mod barrier;
-mod cell_bins;
+pub(crate) mod cell_bins;
 mod config;
 pub mod geometry;
 pub mod observe;

@@ -10,17 +10,20 @@
 //!   bounce reads and changes the velocities of the two beads hit, so the order of the
 //!   bounces off one cell decides the beads' (and the particles') velocities to the last bit.
 //!   Each rank picks its fluid particles whose path meets a membrane's box (the only ones the
-//!   barrier reads, [`barrier::candidates`]), every rank gathers all of them, sorts them by
+//!   barrier reads, [`candidates`]), every rank gathers all of them, sorts them by
 //!   the key of one process' storage order `(cell-list cell at the start of the step, id)`,
 //!   runs the barrier on them and every bead, and keeps the results of its own particles and
 //!   of the beads ([`Halo::distributed_barrier`]). Every rank counts the same barrier events.
 
 use crate::boundary::MembraneBarrier;
+use crate::cells::Cell;
 use crate::cells::barrier::{self, BarrierInput};
+use crate::cells::cell_bins::CellBins;
 use crate::distributed::comm::Communicator;
 use crate::distributed::halo::Halo;
 use crate::error::{Error, Result};
 use crate::math::Vector;
+use crate::math::bounding_box;
 use crate::particles::{ParticleId, SpeciesId};
 use crate::system::System;
 
@@ -124,7 +127,7 @@ impl<C: Communicator> Halo<C> {
                 is_membrane: &system.is_membrane,
                 bead_index: &idx,
             };
-            barrier::candidates(&system.cells, &input)
+            candidates(&system.cells, &input)
         };
         let grid = system.cell_list.grid();
         let key = |p: &crate::particles::Particles, k: usize| -> u64 {
@@ -242,4 +245,55 @@ impl<C: Communicator> Halo<C> {
         }
         Ok(())
     }
+}
+
+/// The fluid particles (storage indices, ascending) whose path over the step meets the box of a
+/// cell's membrane: the only ones [`barrier::apply`] reads or changes (it lists the cells near a path and
+/// tests each box the same way; every other particle it passes over). A distributed run
+/// gathers exactly these from every rank to run the barrier on them in one order.
+pub(crate) fn candidates(cells: &[Cell], input: &BarrierInput<'_>) -> Vec<usize> {
+    let boxes: Vec<(Vector, Vector, Vector)> = input
+        .bead_index
+        .iter()
+        .map(|idx| {
+            let (old, new, _) = barrier::bead_chains(input, idx);
+            let (lo, hi) = bounding_box(old.iter().chain(new.iter()).copied());
+            (lo, hi, 0.5 * (lo + hi))
+        })
+        .collect();
+    let d = *input.domain;
+    let dt = input.dt;
+    let plain: Vec<(Vector, Vector)> = boxes.iter().map(|&(lo, hi, _)| (lo, hi)).collect();
+    let bins = (cells.len() > 1 && d.sliding().is_none())
+        .then(|| CellBins::new(&d, &plain, barrier::BIN_SIDE, barrier::BIN_MARGIN));
+    let all: Vec<usize> = (0..cells.len()).collect();
+    let mut out = Vec::new();
+    for i in 0..input.position.len() {
+        let sp = input.species[i].index();
+        if input.inv_mass[sp] == 0.0 || input.is_membrane[sp] {
+            continue;
+        }
+        let p0_raw = input.previous[i];
+        let dp = d.minimum_image(input.position[i] - p0_raw);
+        let listed: &[usize] = match &bins {
+            Some(b) if dp.abs().max_element() < barrier::BIN_MARGIN => b.at(p0_raw),
+            _ => &all,
+        };
+        let near = listed.iter().any(|&c| {
+            let (lo, hi, origin) = boxes[c];
+            let off = d.minimum_image(p0_raw - origin) - (p0_raw - origin);
+            let p0 = p0_raw + off;
+            let u = d.image_velocity_between(p0, p0_raw);
+            let p1 = if u != Vector::ZERO {
+                p0 + dp + u * dt
+            } else {
+                p0 + dp
+            };
+            !(p0.max(p1).cmplt(lo).any() || p0.min(p1).cmpgt(hi).any())
+        });
+        if near {
+            out.push(i);
+        }
+    }
+    out
 }
