@@ -227,13 +227,13 @@ impl CellList {
         }
         let mut flags = vec![false; particles.len()];
         let mut counts = vec![0u32; cells];
-        for c in 0..cells {
+        for (c, count) in counts.iter_mut().enumerate() {
             let range = self.cell_start[c] as usize..self.cell_start[c + 1] as usize;
             let kept = keep(c);
             for k in range {
                 if kept || also(particles, k) {
                     flags[k] = true;
-                    counts[c] += 1;
+                    *count += 1;
                 }
             }
         }
