@@ -40,6 +40,11 @@ const GOLDEN: &[(&str, u64, u64)] = &[
         0xd3a2_c341_90e1_95d5,
     ),
     ("shear.toml", 0xc67a_3413_24ad_8367, 0x2180_415f_f93e_8b42),
+    (
+        "suspension.toml",
+        0x3f98_b99f_3b68_6b14,
+        0x4648_b6f8_7135_deb8,
+    ),
 ];
 
 /// Scene files that are not simulation scenes today. `deflation.toml` is a membrane-only
@@ -105,6 +110,11 @@ fn poiseuille_scene() {
 #[test]
 fn shear_scene() {
     check("shear.toml");
+}
+
+#[test]
+fn suspension_scene() {
+    check("suspension.toml");
 }
 
 /// A scene file added without a golden (or a golden left for a removed file) fails here.
