@@ -215,3 +215,38 @@ fn a_run_that_goes_unstable_stops_every_rank_with_an_error() {
         assert!(e.is_some(), "every rank returns an error: {out:?}");
     }
 }
+
+#[test]
+fn a_cell_scene_saved_on_two_ranks_goes_on_on_three_and_its_view_is_one_process() {
+    let s = scene("parachute.toml");
+    let mut one = s.build().unwrap();
+    one.run(120).unwrap();
+    let expected = GatheredParticles::of(&one).fingerprint();
+    let dir = std::env::temp_dir().join(format!("dpd_rbc_view_cells_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("parachute.ckpt");
+    {
+        let (s2, path) = (s.clone(), path.clone());
+        let views = on_ranks(2, move |comm| {
+            let mut d = DistributedSimulation::new(s2.build().unwrap(), comm).unwrap();
+            d.run(60).unwrap();
+            d.save(&path).unwrap();
+            d.global()
+                .unwrap()
+                .map(|v| (v.particles().len(), v.barrier_stats()))
+        });
+        let mut half = s.build().unwrap();
+        half.run(60).unwrap();
+        let (n, stats) = views[0].expect("rank 0 holds the view");
+        assert_eq!(n, half.particles().len(), "every bead once");
+        assert_eq!(stats, half.barrier_stats(), "the barrier's counters once");
+    }
+    let p = path.clone();
+    let three = on_ranks(3, move |comm| {
+        let mut d = DistributedSimulation::load(&p, comm).unwrap();
+        d.run(60).unwrap();
+        d.gather().unwrap().map(|g| g.fingerprint())
+    });
+    assert_eq!(three[0], Some(expected), "2 ranks saved, 3 ranks went on");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -56,6 +56,11 @@ const GOLDEN: &[(&str, u64, u64)] = &[
         0x45a5_fd12_a865_f4e7,
         0x4287_9374_b809_d90a,
     ),
+    (
+        "suspension.toml",
+        0x3f98_b99f_3b68_6b14,
+        0x4648_b6f8_7135_deb8,
+    ),
 ];
 
 /// Scene files that are not simulation scenes today. `deflation.toml` is a membrane-only
@@ -141,6 +146,11 @@ fn wall_force_scene() {
 #[test]
 fn lees_edwards_scene() {
     check("lees_edwards.toml");
+}
+
+#[test]
+fn suspension_scene() {
+    check("suspension.toml");
 }
 
 /// A scene file added without a golden (or a golden left for a removed file) fails here.

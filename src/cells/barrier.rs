@@ -154,11 +154,11 @@ impl Frame {
 /// Paths longer than this (`r_c`) in one step are tested against every cell, not only those
 /// listed near their start (a particle that fast is stopped by the stability guard anyway: this
 /// is its default bound on a step's displacement).
-const BIN_MARGIN: Real = crate::defaults::MAX_DISPLACEMENT;
+pub(crate) const BIN_MARGIN: Real = crate::defaults::MAX_DISPLACEMENT;
 
 /// Side of the bins listing the cells near a particle (`r_c`): about the cell-list's, so a
 /// particle away from every membrane finds an empty bin.
-const BIN_SIDE: Real = 1.0;
+pub(crate) const BIN_SIDE: Real = 1.0;
 
 /// A cell a particle's path may meet: its index, the shift from the working frame to the
 /// cell's frame at the start of the step and the velocity of that frame relative to the working

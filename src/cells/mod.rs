@@ -20,7 +20,7 @@
 //! inside it are removed and the inside is filled with cytosol at the requested density.
 
 pub mod barrier;
-mod cell_bins;
+pub(crate) mod cell_bins;
 mod config;
 pub mod geometry;
 pub mod observe;
@@ -69,6 +69,12 @@ impl Cell {
     /// Bead ids in ring order (counterclockwise).
     pub fn beads(&self) -> &[ParticleId] {
         &self.beads
+    }
+
+    /// The membrane forces of the last sub-step, in ring order (`kT / r_c`): the force the
+    /// next step's first sub-step kicks the beads with.
+    pub fn membrane_forces(&self) -> &[Vector] {
+        &self.membrane_force
     }
 
     /// The membrane energy model.

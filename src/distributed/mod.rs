@@ -16,15 +16,20 @@
 //! What runs distributed today: fluids, body forces, flat walls of frozen particles with
 //! bounce-back, periodic axes, walls from geometry (fixed and moving bodies: the bounce-back and
 //! the rigid motion of the frozen particles act particle by particle), the adaptive near-wall
-//! force (its density counts summed over the ranks every step, exactly: integers) and
+//! force (its density counts summed over the ranks every step, exactly: integers),
 //! Lees–Edwards sliding images on a single column of ranks (a grid with several columns is
 //! refused naming it: which rank holds the cells a top-row cell meets across the sliding
-//! boundary would change with the offset). Scenes with cells are refused at
+//! boundary would change with the offset), and cells (membrane sub-steps, the membrane barrier,
+//! contact, membrane viscosity): every rank holds every cell's beads and runs the cell stages on
+//! all of them, a bead's force comes from the rank owning its cell, and the barrier runs on the
+//! fluid near a membrane gathered from every rank in one process' order (`cells.rs`). User
+//! parts are refused at
 //! [`DistributedSimulation::new`] with a typed error naming the part.
 //!
 //! Ranks talk through a [`Communicator`]: [`ThreadComm`] (threads of one program, always
 //! available) or, with the `mpi` feature, `MpiComm` (MPI processes started by `mpirun`).
 
+mod cells;
 mod collective;
 mod comm;
 mod decomposition;
@@ -43,6 +48,8 @@ pub use launch::{Processes, Run};
 pub use mpi_comm::MpiComm;
 pub use timed::{CommStats, Timed};
 
+use crate::boundary::MembraneBarrier;
+use crate::cells::barrier::BarrierStats;
 use crate::error::{Error, Result};
 use crate::math::Vector;
 use crate::particles::{ParticleId, SpeciesId};
@@ -60,6 +67,9 @@ const SUPPORTED_FORCES: &[&str] = &[
     // Sums its density counts over the ranks (`reduce`).
     "near-wall-force",
     "wall-repulsion",
+    "membrane",
+    "membrane-contact",
+    "membrane-viscosity",
 ];
 const SUPPORTED_BOUNDARIES: &[&str] = &[
     "wall-bounce-back",
@@ -67,6 +77,7 @@ const SUPPORTED_BOUNDARIES: &[&str] = &[
     "geometry-walls",
     // On a single column of ranks (`reduce`).
     "lees-edwards",
+    "membrane-barrier",
 ];
 
 /// One rank's part of a simulation decomposed over ranks.
@@ -148,9 +159,6 @@ impl<C: Communicator> DistributedSimulation<C> {
                 return Err(unsupported("boundary", name));
             }
         }
-        if !sim.system.cells.is_empty() {
-            return Err(unsupported("part", "cells"));
-        }
         if sim.system.domain.sliding().is_some() {
             grid.check_sliding()?;
         }
@@ -164,6 +172,7 @@ impl<C: Communicator> DistributedSimulation<C> {
             comm,
             layout,
             predicted,
+            beads: !sim.system.cells.is_empty(),
         };
         let base = view::part_states(&sim);
         let observers = std::mem::take(&mut sim.observers);
@@ -352,6 +361,9 @@ impl<C: Communicator> DistributedSimulation<C> {
         let p = &self.sim.system.particles;
         let mut data = Vec::with_capacity(p.len() * 56);
         for k in 0..p.len() {
+            if !self.holds_as_owner(k) {
+                continue;
+            }
             let word = u64::from(p.id[k].0) | (u64::from(p.species[k].0) << 32);
             data.extend_from_slice(&word.to_le_bytes());
             for v in [p.position[k], p.velocity[k], p.force[k]] {
@@ -393,7 +405,9 @@ impl<C: Communicator> DistributedSimulation<C> {
 
     /// The number of particles on every rank together (collective).
     pub fn particle_count(&mut self) -> Result<usize> {
-        let n = self.sim.system.particles.len() as u64;
+        let n = (0..self.sim.system.particles.len())
+            .filter(|&k| self.holds_as_owner(k))
+            .count() as u64;
         let all = self.halo.comm.all_gather(n.to_le_bytes().to_vec())?;
         let mut total = 0u64;
         for part in all {
@@ -402,6 +416,79 @@ impl<C: Communicator> DistributedSimulation<C> {
             total += u64::from_le_bytes(b);
         }
         Ok(total as usize)
+    }
+}
+
+impl<C: Communicator> DistributedSimulation<C> {
+    /// `true` if this rank reports particle `k` in the gathers: every particle it holds but a
+    /// bead outside its own cells (every rank holds every bead; the owner of its cell reports
+    /// it).
+    fn holds_as_owner(&self, k: usize) -> bool {
+        let s = &self.sim.system;
+        !self.halo.beads || !cells::is_bead(s, k) || self.halo.owns_cell_of(s, k)
+    }
+
+    /// The membrane barrier's counters of each cell since the build, for the whole run
+    /// (collective; `None` without a barrier). Every rank runs the barrier on every particle
+    /// near a membrane (see the module docs), so each holds the run's counters once: they are
+    /// checked equal over the ranks and returned once, not summed (which would count every
+    /// event once per rank).
+    pub fn barrier_stats(&mut self) -> Result<Option<Vec<BarrierStats>>> {
+        let mine = self
+            .sim
+            .boundary::<MembraneBarrier>()
+            .map(|b| b.per_cell().to_vec());
+        let mut data = Vec::new();
+        if let Some(stats) = &mine {
+            for s in stats {
+                for w in [
+                    s.candidates,
+                    s.sweeps,
+                    s.bounces,
+                    s.sticks,
+                    s.leaks,
+                    s.bead_crossings,
+                ] {
+                    data.extend_from_slice(&w.to_le_bytes());
+                }
+            }
+        }
+        let all = self.halo.comm.all_gather(data)?;
+        if all.iter().any(|d| *d != all[0]) {
+            return Err(Error::Communication {
+                rank: self.rank(),
+                operation: "barrier counters",
+                reason: "the ranks' barrier counters differ".into(),
+            });
+        }
+        Ok(mine)
+    }
+
+    /// Every cell's membrane force (ring order, `kT / r_c`) at the end of the last sub-step,
+    /// for the whole run (collective). Every rank sub-steps every cell the same way: the
+    /// forces are checked bit-equal over the ranks and returned once.
+    pub fn membrane_forces(&mut self) -> Result<Vec<Vec<Vector>>> {
+        let forces: Vec<Vec<Vector>> = self
+            .sim
+            .system
+            .cells
+            .iter()
+            .map(|c| c.membrane_forces().to_vec())
+            .collect();
+        let mut data = Vec::new();
+        for v in forces.iter().flatten() {
+            data.extend_from_slice(&v.x.to_bits().to_le_bytes());
+            data.extend_from_slice(&v.y.to_bits().to_le_bytes());
+        }
+        let all = self.halo.comm.all_gather(data)?;
+        if all.iter().any(|d| *d != all[0]) {
+            return Err(Error::Communication {
+                rank: self.rank(),
+                operation: "membrane forces",
+                reason: "the ranks' membrane forces differ".into(),
+            });
+        }
+        Ok(forces)
     }
 }
 
@@ -459,6 +546,6 @@ fn unsupported(kind: &'static str, name: &str) -> Error {
     Error::invalid(
         kind,
         name,
-        "not yet supported by a distributed run (fluids, body forces, flat walls, walls from geometry, the near-wall force, Lees–Edwards images and periodic axes are)",
+        "not yet supported by a distributed run (fluids, body forces, flat walls, walls from geometry, the near-wall force, Lees–Edwards images, periodic axes and cells are)",
     )
 }

@@ -12,6 +12,9 @@
 //! to rounding (the same terms as one process' sum, added in another order). A part whose
 //! state holds anything else that differs between ranks cannot be combined (an error naming
 //! the field): keep such state the same on every rank.
+//! The cells' parts (membrane, contact, membrane viscosity, barrier) run on every rank on every
+//! cell, so each rank holds their whole state: it is taken once. The beads, held by every rank
+//! with the same bits, are gathered once.
 //! The DPD force's sums of the last evaluation are not counts of the whole run: the view
 //! evaluates them again over its particles when the force tracks its virials (with the
 //! velocities the forces saw when the integrator keeps a prediction; with `lambda = 1/2`, the
@@ -29,6 +32,15 @@ use crate::guard::GoodState;
 use crate::math::Vector;
 use crate::particles::{ParticleId, Particles, SpeciesId};
 use crate::simulation::Simulation;
+
+/// The cells' parts: every rank runs them on every cell with the same data (`cells.rs`), so
+/// each holds the whole run's state, taken once (from rank 0, checked equal on every rank).
+const REPLICATED_PARTS: &[&str] = &[
+    "membrane",
+    "membrane-contact",
+    "membrane-viscosity",
+    "membrane-barrier",
+];
 
 /// The parts' states of a simulation, by list: forces, then boundaries.
 pub(crate) type PartStates = [Vec<(String, Option<Value>)>; 2];
@@ -258,7 +270,14 @@ fn combine_parts(base: &PartStates, all: &[PartStates]) -> Result<PartStates> {
                 let values: Vec<&Value> =
                     states.iter().map(|s| s.unwrap_or(&Value::Null)).collect();
                 let base_value = base_state.clone().unwrap_or(Value::Null);
-                let value = if name == "dpd" {
+                let value = if REPLICATED_PARTS.contains(&name.as_str()) {
+                    if values.iter().all(|v| *v == values[0]) {
+                        Ok(values[0].clone())
+                    } else {
+                        Err("it runs on every rank on the same data, but the ranks' states differ"
+                            .to_string())
+                    }
+                } else if name == "dpd" {
                     // Counts combine; the last evaluation's sums are evaluated again.
                     combine_dpd(&base_value, &values)
                 } else {
@@ -328,6 +347,8 @@ pub(crate) fn gather_view(
     // it the forces, which a sort does not move.
     let grid = local.system.cell_list.grid();
     rows.sort_unstable_by_key(|r| (grid.cell_of(r.2[0]), r.0));
+    // Beads are on every rank, the same bits everywhere: each once.
+    rows.dedup_by_key(|r| r.0);
     let mut particles = Particles::default();
     for (id, species, [r, v, f, pred]) in rows {
         particles.push(id, species, r, v);
@@ -341,6 +362,7 @@ pub(crate) fn gather_view(
     if let Some(g) = good.as_mut() {
         let mut order: Vec<usize> = (0..g.id.len()).collect();
         order.sort_unstable_by_key(|&k| (grid.cell_of(g.position[k]), g.id[k]));
+        order.dedup_by_key(|k| g.id[*k]);
         g.id = order.iter().map(|&k| g.id[k]).collect();
         g.position = order.iter().map(|&k| g.position[k]).collect();
         g.velocity = order.iter().map(|&k| g.velocity[k]).collect();
