@@ -403,3 +403,21 @@ fn an_unstable_membrane_is_named_on_the_rank_that_finds_it() {
         }
     }
 }
+
+/// Cells and sliding images together: a cell tank-treading in unbounded shear.
+#[test]
+fn a_cell_in_sliding_images_is_bit_identical_on_1_to_3_ranks() {
+    let cell = dpd_rbc::presets::ShearCell {
+        height: 12.0,
+        length: 16.0,
+        shear_rate: 0.4,
+        boundary: dpd_rbc::presets::ShearBoundary::LeesEdwards,
+        ..dpd_rbc::presets::ShearCell::default()
+    };
+    let (s, _) = cell.scene().unwrap();
+    assert!(s.domain.as_ref().is_some_and(|d| d.sliding().is_some()));
+    let one = serial(&s);
+    for ranks in 1..=3 {
+        assert_eq!(distributed(&s, ranks, None), one, "{ranks} ranks");
+    }
+}

@@ -274,8 +274,10 @@ fn combine_parts(base: &PartStates, all: &[PartStates]) -> Result<PartStates> {
                     if values.iter().all(|v| *v == values[0]) {
                         Ok(values[0].clone())
                     } else {
-                        Err("it runs on every rank on the same data, but the ranks' states differ"
-                            .to_string())
+                        Err(
+                            "it runs on every rank on the same data, but the ranks' states differ"
+                                .to_string(),
+                        )
                     }
                 } else if name == "dpd" {
                     // Counts combine; the last evaluation's sums are evaluated again.

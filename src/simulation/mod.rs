@@ -363,7 +363,6 @@ pub(crate) trait Exchange {
     }
 }
 
-
 /// A force's `prepare` in a distributed run: a force that sums over particles takes the sum
 /// over every rank through `global` (today the adaptive near-wall force, found by its type:
 /// the hook is crate-private, not part of the public `Force` trait); any other prepares as in
