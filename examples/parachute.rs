@@ -23,6 +23,7 @@ use std::time::Instant;
 use clap::Parser;
 use common::{Bar, Common, fail, finite, non_negative, positive, text_style};
 use dpd_rbc::cells::observe::ShapeClass;
+use dpd_rbc::distributed::Processes;
 use dpd_rbc::observe::{CellShapeTracker, CellSides, Schedule, ShapeSample};
 use dpd_rbc::prelude::*;
 use dpd_rbc::presets::ChannelCell;
@@ -117,7 +118,13 @@ fn main() {
         ..scene
     };
     let (builder, species) = scene.builder(shape).unwrap_or_else(|e| fail(e));
-    let mut sim = builder.build().unwrap_or_else(|e| fail(e));
+    let sim = builder.build().unwrap_or_else(|e| fail(e));
+    // Under `mpirun` (with the `mpi` feature) the run is decomposed; rank 0 measures, prints
+    // and writes.
+    let mut processes = Processes::from_environment().unwrap_or_else(|e| fail(e));
+    let root = processes.is_root();
+    let quiet = quiet || !root;
+    let mut sim = processes.run(sim).unwrap_or_else(|e| fail(e));
     let centerline = scene.centerline();
 
     // The cell's measures every `steps_per_check` steps, its centroid followed across the
@@ -129,7 +136,9 @@ fn main() {
         Schedule::every(steps_per_check).unwrap_or_else(|e| fail(e)),
     )
     .unwrap_or_else(|e| fail(e));
-    shapes.sample(&sim).unwrap_or_else(|e| fail(e));
+    if let Some(view) = sim.view().unwrap_or_else(|e| fail(e)) {
+        shapes.sample(view).unwrap_or_else(|e| fail(e));
+    }
     let mut snapshots: Vec<(f64, std::path::PathBuf, Vec<Vector>)> = Vec::new();
     let mut next_snapshot = 0.0;
     let mut travel = 0.0;
@@ -141,9 +150,14 @@ fn main() {
         sim.run_with(steps_per_check, &mut [&mut shapes])
             .unwrap_or_else(|e| fail(e));
         steps += steps_per_check;
-        travel = shapes.travel(0);
+        travel = sim.from_root(shapes.travel(0)).unwrap_or_else(|e| fail(e));
         if travel >= next_snapshot - 1e-9 || travel >= travel_target {
-            let beads = shapes.unwrapped_beads(&sim, 0).unwrap_or_else(|e| fail(e));
+            let Some(view) = sim.view().unwrap_or_else(|e| fail(e)) else {
+                next_snapshot += snapshot_every;
+                continue;
+            };
+            let time = view.time();
+            let beads = shapes.unwrapped_beads(view, 0).unwrap_or_else(|e| fail(e));
             let path = out.join(format!("membrane_travel_{:04.1}um.csv", travel.max(0.0)));
             write_beads(&path, &beads);
             snapshots.push((travel, path, beads));
@@ -151,8 +165,7 @@ fn main() {
             if !quiet {
                 let snap = &shapes.last(0).unwrap_or_else(|| fail("no sample")).snapshot;
                 progress.println(format!(
-                    "travel {travel:5.1} um  t = {:6.2} ms  y = {:5.2}  shape {:9}  rear concavity {:.2}",
-                    sim.time(),
+                    "travel {travel:5.1} um  t = {time:6.2} ms  y = {:5.2}  shape {:9}  rear concavity {:.2}",
                     snap.centroid.y,
                     snap.shape.name(),
                     snap.rear_concavity
@@ -163,9 +176,13 @@ fn main() {
     }
     progress.finish();
     let travel_seconds = wall_clock.elapsed().as_secs_f64() - setup_seconds;
+    let timings = sim.local().timings().shares();
+    let Some(sim) = sim.view().unwrap_or_else(|e| fail(e)) else {
+        return;
+    };
     let last = shapes.last(0).unwrap_or_else(|| fail("no sample")).snapshot;
     let sides = CellSides::new(0, species.cytosol, species.plasma, Schedule::default())
-        .count(&sim)
+        .count(sim)
         .unwrap_or_else(|e| fail(e));
     let (cytosol_lost, plasma_inside) = (sides.inner_outside, sides.outer_inside);
     // The parachute is established at the first sample from which the class stays `parachute`
@@ -232,7 +249,7 @@ fn main() {
         "travel_seconds": travel_seconds,
         "snapshots": snapshots.iter().map(|s| s.1.display().to_string()).collect::<Vec<_>>(),
         "figure": out.join("parachute.svg").display().to_string(),
-        "timings": sim.timings().shares().iter().map(|(s, f)| (s.name().to_string(), *f)).collect::<std::collections::BTreeMap<_, _>>(),
+        "timings": timings.iter().map(|(s, f)| (s.name().to_string(), *f)).collect::<std::collections::BTreeMap<_, _>>(),
     });
     if json {
         println!("{summary}");

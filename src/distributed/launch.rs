@@ -63,7 +63,7 @@ impl Processes {
     }
 
     /// `sim` run on these processes: itself alone, or decomposed over the ranks
-    /// ([`DistributedSimulation::new`]). Every rank passes the same simulation.
+    /// ([`DistributedSimulation::new`](crate::distributed::DistributedSimulation::new)). Every rank passes the same simulation.
     pub fn run(&mut self, sim: Simulation) -> Result<Run<'_>> {
         match self {
             Self::One => Ok(Run(Inner::One(Box::new(sim), std::marker::PhantomData))),
@@ -122,6 +122,16 @@ impl Run<'_> {
             Inner::One(s, _) => s,
             #[cfg(feature = "mpi")]
             Inner::Ranks(d) => d.local(),
+        }
+    }
+
+    /// Rank 0's `value` on every process (itself alone): a quantity rank 0's observers
+    /// measured that decides how every rank goes on ([`DistributedSimulation::from_root`](crate::distributed::DistributedSimulation::from_root)).
+    pub fn from_root(&mut self, value: f64) -> Result<f64> {
+        match &mut self.0 {
+            Inner::One(..) => Ok(value),
+            #[cfg(feature = "mpi")]
+            Inner::Ranks(d) => d.from_root(value),
         }
     }
 

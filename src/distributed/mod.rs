@@ -231,6 +231,25 @@ impl<C: Communicator> DistributedSimulation<C> {
         &self.sim
     }
 
+    /// Rank 0's `value` on every rank (collective): a quantity rank 0's observers measured that
+    /// decides how every rank goes on (how far a cell has travelled, say).
+    pub fn from_root(&mut self, value: f64) -> Result<f64> {
+        let all = self
+            .halo
+            .comm
+            .all_gather(value.to_bits().to_le_bytes().to_vec())?;
+        let bytes: [u8; 8] = all
+            .first()
+            .and_then(|b| b.get(..8))
+            .and_then(|b| b.try_into().ok())
+            .ok_or_else(|| Error::Communication {
+                rank: self.rank(),
+                operation: "from-root",
+                reason: "rank 0 sent no value".into(),
+            })?;
+        Ok(f64::from_bits(u64::from_le_bytes(bytes)))
+    }
+
     /// Changes the time step on this rank ([`Simulation::set_dt`]; call it on every rank).
     pub fn set_dt(&mut self, dt: f64) -> Result<()> {
         self.sim.set_dt(dt)
