@@ -38,6 +38,7 @@ use std::path::Path;
 use clap::Parser;
 use common::{Bar, COLORS, Common, fail, finite, non_negative, positive, text_style};
 use dpd_rbc::cells::rotation::{KellerSkalak2d, RotationSummary, RotationTracker};
+use dpd_rbc::distributed::Processes;
 use dpd_rbc::observe::{CellRotation, ChannelProfile, RingShape, Schedule};
 use dpd_rbc::presets::{ShearBoundary, ShearCell};
 use plotters::prelude::*;
@@ -197,9 +198,23 @@ struct RunResult {
     seconds: f64,
 }
 
-fn run(scene: &ShearCell, strains: f64, quiet: bool) -> RunResult {
+/// One run of `scene`; `None` on the ranks other than rank 0 of a decomposed run (they take
+/// part, rank 0 measures).
+fn run(
+    processes: &mut Processes,
+    scene: &ShearCell,
+    strains: f64,
+    quiet: bool,
+) -> Option<RunResult> {
     let clock = std::time::Instant::now();
-    let (mut sim, species) = scene.build().unwrap_or_else(|e| fail(e));
+    let quiet = quiet || !processes.is_root();
+    let (sim, species) = scene.build().unwrap_or_else(|e| fail(e));
+    let bead_mass = sim
+        .species()
+        .get(species.membrane)
+        .map(|s| s.mass)
+        .unwrap_or_else(|e| fail(e));
+    let mut sim = processes.run(sim).unwrap_or_else(|e| fail(e));
     let (y0, y1) = scene.fluid_range();
     let steps = run_steps(scene, strains);
     let every = EVERY;
@@ -219,24 +234,23 @@ fn run(scene: &ShearCell, strains: f64, quiet: bool) -> RunResult {
     let mut next_snapshot = 0.0;
     let mut k = 0u64;
     let progress = Bar::new("strain", strains, !quiet);
-    let bead_mass = sim
-        .species()
-        .get(species.membrane)
-        .map(|s| s.mass)
-        .unwrap_or_else(|e| fail(e));
     let mut bead_temperature = dpd_rbc::observe::BlockAverage::new();
     while k < steps {
         sim.run_with(every, &mut [&mut rotation, &mut profile])
             .unwrap_or_else(|e| fail(e));
         k += every;
+        // The whole run, on rank 0 (the others go on to the next steps).
+        let Some(view) = sim.view().unwrap_or_else(|e| fail(e)) else {
+            continue;
+        };
         if k >= window {
-            let v = sim.cell_bead_velocities(0).unwrap_or_default();
+            let v = view.cell_bead_velocities(0).unwrap_or_default();
             bead_temperature.push(dpd_rbc::forces::ring_temperature(&v, bead_mass));
         }
-        let strain = sim.time() * scene.shear_rate;
+        let strain = view.time() * scene.shear_rate;
         progress.set(strain);
         if strain >= next_snapshot {
-            snapshots.push((strain, sim.cell_beads(0).unwrap()));
+            snapshots.push((strain, view.cell_beads(0).unwrap()));
             next_snapshot += (strains / 8.0).max(0.5);
             if !quiet {
                 let tracker = rotation.tracker();
@@ -250,10 +264,11 @@ fn run(scene: &ShearCell, strains: f64, quiet: bool) -> RunResult {
         }
     }
     progress.finish();
+    let sim = sim.view().unwrap_or_else(|e| fail(e))?;
     let fit = profile
         .fit_line(y0 + 1.0, y1 - 1.0)
         .unwrap_or_else(|e| fail(e));
-    RunResult {
+    Some(RunResult {
         summary: rotation.summary(0.5),
         shape: rotation.ring_shape(),
         measured_shear_rate: fit.slope,
@@ -262,7 +277,7 @@ fn run(scene: &ShearCell, strains: f64, quiet: bool) -> RunResult {
         leaks: sim.barrier_stats().leaks,
         bead_temperature: bead_temperature.mean(),
         seconds: clock.elapsed().as_secs_f64(),
-    }
+    })
 }
 
 fn main() {
@@ -304,12 +319,16 @@ fn main() {
     let json = args.common.json;
     let quiet = args.quiet || json || sweep;
     let out = args.common.out_dir();
+    // Under `mpirun` (with the `mpi` feature) every run is decomposed; rank 0 reports.
+    let mut processes = Processes::from_environment().unwrap_or_else(|e| fail(e));
 
     if sweep {
-        run_sweep(&scene, strains, &rates, &ratios, &out, json);
+        run_sweep(&mut processes, &scene, strains, &rates, &ratios, &out, json);
         return;
     }
-    let r = run(&scene, strains, quiet);
+    let Some(r) = run(&mut processes, &scene, strains, quiet) else {
+        return;
+    };
     let s = r.summary;
     let mut paths = Vec::new();
     for (strain, beads) in &r.snapshots {
@@ -408,6 +427,7 @@ fn main() {
 }
 
 fn run_sweep(
+    processes: &mut Processes,
     base: &ShearCell,
     strains: f64,
     rates: &[f64],
@@ -427,7 +447,9 @@ fn run_sweep(
                 viscosity_ratio: r,
                 ..base.clone()
             };
-            let res = run(&scene, strains, true);
+            let Some(res) = run(processes, &scene, strains, true) else {
+                continue;
+            };
             let s = res.summary;
             csv += &format!(
                 "{g},{r},{},{},{},{},{},{},{},{},{}\n",
@@ -452,6 +474,9 @@ fn run_sweep(
             }
             rows.push((g, r, s, res.bead_temperature));
         }
+    }
+    if !processes.is_root() {
+        return;
     }
     std::fs::write(out.join("sweep.csv"), csv).unwrap_or_else(|e| fail(e));
     let summaries: Vec<_> = rows.iter().map(|(g, r, s, _)| (*g, *r, *s)).collect();
