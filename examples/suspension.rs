@@ -23,6 +23,7 @@ use std::path::Path;
 use clap::Parser;
 use common::{Common, Series, chart, fail, positive};
 use dpd_rbc::blood::{Suspension, SuspensionObserver, SuspensionSummary};
+use dpd_rbc::distributed::Processes;
 use dpd_rbc::observe::Schedule;
 use dpd_rbc::prelude::*;
 use plotters::prelude::*;
@@ -118,13 +119,17 @@ struct Run {
     flow_change: f64,
     profiles: Vec<(f64, f64, f64)>,
     sim: Simulation,
+    /// The stage timings of rank 0's share (of the whole run on one process).
+    timings: dpd_rbc::effects::Timings,
     seconds: f64,
 }
 
 /// Runs `scene` for `travel` of the plasma, sampling the second half (and its last quarter
 /// apart, for the flow's drift).
-fn run(scene: &Suspension, travel: f64) -> Run {
-    let (mut sim, s, _) = scene.build().unwrap_or_else(|e| fail(e));
+/// `None` on the ranks other than rank 0 of a decomposed run (they take part; rank 0 measures).
+fn run(processes: &mut Processes, scene: &Suspension, travel: f64) -> Option<Run> {
+    let (sim, s, _) = scene.build().unwrap_or_else(|e| fail(e));
+    let mut sim = processes.run(sim).unwrap_or_else(|e| fail(e));
     let steps = ((travel / scene.mean_velocity / scene.dt).ceil() as u64).max(20);
     let half = steps / 2;
     let three_quarters = half + (steps - half) / 2;
@@ -151,6 +156,8 @@ fn run(scene: &Suspension, travel: f64) -> Run {
     sim.run_with(steps - three_quarters, &mut [&mut obs, &mut last])
         .unwrap_or_else(|e| fail(e));
     let seconds = clock.elapsed().as_secs_f64();
+    let timings = sim.local().timings().clone();
+    let sim = sim.into_view().unwrap_or_else(|e| fail(e))?;
     let summary = obs.summary();
     let q_last = last.summary().flow_rate;
     // The second half's mean is the mean of its two quarters (equal sample counts to one).
@@ -173,14 +180,15 @@ fn run(scene: &Suspension, travel: f64) -> Run {
         mass / (scene.width * scene.length),
         steps as f64 * scene.dt,
     );
-    Run {
+    Some(Run {
         relaxed,
         flow_change: (q_last - q_third) / summary.flow_rate,
         profiles: obs.profiles(),
         summary,
         sim,
+        timings,
         seconds,
-    }
+    })
 }
 
 /// The steady flow that a run started away from it is heading to, from the slowest viscous
@@ -248,12 +256,15 @@ impl Relaxed {
     }
 }
 
-fn measure(scene: &Suspension, travel: f64) -> Measured {
+/// `None` on the ranks other than rank 0 of a decomposed run.
+fn measure(processes: &mut Processes, scene: &Suspension, travel: f64) -> Option<Measured> {
     let plasma = Suspension {
         haematocrit: 0.0,
         ..scene.clone()
     };
-    let reference = run(&plasma, travel);
+    let reference = run(processes, &plasma, travel);
+    let cells = run(processes, scene, travel);
+    let (reference, cells) = (reference?, cells?);
     let t_plasma = reference.seconds;
     let reference_relaxed = reference.relaxed;
     let reference = reference.summary;
@@ -263,10 +274,11 @@ fn measure(scene: &Suspension, travel: f64) -> Measured {
         flow_change,
         profiles,
         sim,
+        timings,
         seconds: t_cells,
-    } = run(scene, travel);
+    } = cells;
     let seconds = [t_plasma, t_cells];
-    let stage = |st: Stage| sim.timings().get(st).as_secs_f64();
+    let stage = |st: Stage| timings.get(st).as_secs_f64();
     let stage_seconds = [stage(Stage::Membrane), stage(Stage::Barrier)];
     let per_cell = sim
         .boundary::<dpd_rbc::boundary::MembraneBarrier>()
@@ -275,7 +287,7 @@ fn measure(scene: &Suspension, travel: f64) -> Measured {
     let rings = (0..sim.cells().len())
         .filter_map(|c| sim.cell_beads(c))
         .collect();
-    Measured {
+    Some(Measured {
         relative_viscosity: summary.apparent_viscosity / reference.apparent_viscosity,
         relaxed_relative_viscosity: relaxed.viscosity / reference_relaxed.viscosity,
         plasma_viscosity: [reference.apparent_viscosity, reference_relaxed.viscosity],
@@ -290,13 +302,12 @@ fn measure(scene: &Suspension, travel: f64) -> Measured {
         rings,
         seconds,
         stage_seconds,
-        shares: sim
-            .timings()
+        shares: timings
             .shares()
             .iter()
             .map(|(st, f)| (st.name().to_string(), *f))
             .collect(),
-    }
+    })
 }
 
 fn main() {
@@ -312,8 +323,11 @@ fn main() {
         seed: args.seed,
         ..Suspension::default()
     };
+    // Under `mpirun` (with the `mpi` feature) every run is decomposed; rank 0 reports.
+    let mut processes = Processes::from_environment().unwrap_or_else(|e| fail(e));
     if args.sweep {
         sweep(
+            &mut processes,
             &base,
             args.travel,
             (&args.widths, &args.haematocrits),
@@ -322,7 +336,9 @@ fn main() {
         );
         return;
     }
-    let m = measure(&base, args.travel);
+    let Some(m) = measure(&mut processes, &base, args.travel) else {
+        return;
+    };
     let vel_csv = out.join("velocity_profile.csv");
     let hct_csv = out.join("haematocrit_profile.csv");
     write_profiles(&vel_csv, &hct_csv, &m.profiles);
@@ -504,7 +520,14 @@ impl SweepRow {
     }
 }
 
-fn sweep(base: &Suspension, travel: f64, grid: (&[f64], &[f64]), out: &Path, json: bool) {
+fn sweep(
+    processes: &mut Processes,
+    base: &Suspension,
+    travel: f64,
+    grid: (&[f64], &[f64]),
+    out: &Path,
+    json: bool,
+) {
     let (widths, hcts) = grid;
     let csv = out.join("sweep.csv");
     let mut rows: Vec<SweepRow> = std::fs::read_to_string(&csv)
@@ -512,7 +535,7 @@ fn sweep(base: &Suspension, travel: f64, grid: (&[f64], &[f64]), out: &Path, jso
         .filter(|t| t.lines().next() == Some(SWEEP_HEADER))
         .map(|t| t.lines().skip(1).filter_map(SweepRow::parse).collect())
         .unwrap_or_default();
-    if rows.is_empty() {
+    if rows.is_empty() && processes.is_root() {
         std::fs::write(&csv, format!("{SWEEP_HEADER}\n")).unwrap_or_else(|e| fail(e));
     }
     for &w in widths {
@@ -528,7 +551,9 @@ fn sweep(base: &Suspension, travel: f64, grid: (&[f64], &[f64]), out: &Path, jso
                 haematocrit: h,
                 ..base.clone()
             };
-            let m = measure(&scene, travel);
+            let Some(m) = measure(processes, &scene, travel) else {
+                continue;
+            };
             let s = &m.summary;
             let line = format!(
                 "{w},{h},{},{travel},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
@@ -563,6 +588,9 @@ fn sweep(base: &Suspension, travel: f64, grid: (&[f64], &[f64]), out: &Path, jso
                 eprintln!("{line}");
             }
         }
+    }
+    if !processes.is_root() {
+        return;
     }
     let svg = out.join("sweep.svg");
     draw_sweep(&svg, &rows);

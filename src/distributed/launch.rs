@@ -115,6 +115,16 @@ impl Run<'_> {
         }
     }
 
+    /// The whole run as one process' [`Simulation`], taken out of the run (rank 0; `None` on
+    /// the other ranks; collective).
+    pub fn into_view(self) -> Result<Option<Simulation>> {
+        match self.0 {
+            Inner::One(s, _) => Ok(Some(*s)),
+            #[cfg(feature = "mpi")]
+            Inner::Ranks(d) => d.into_global(),
+        }
+    }
+
     /// This process' own simulation (its share of the particles on ranks): its clock and
     /// stage timings.
     pub fn local(&self) -> &Simulation {

@@ -303,6 +303,13 @@ impl<C: Communicator> DistributedSimulation<C> {
         Ok(self.view.as_ref())
     }
 
+    /// The whole run as one process' [`Simulation`] on rank 0, taken out of the run (`None`
+    /// on the others; collective, see [`global`](Self::global)).
+    pub fn into_global(mut self) -> Result<Option<Simulation>> {
+        self.global()?;
+        Ok(self.view.take())
+    }
+
     /// Saves the whole run to `path` on rank 0, in the file one process writes
     /// ([`Simulation::save`]): it loads into one process or into any number of ranks
     /// ([`load`](Self::load)). Collective: every rank returns rank 0's outcome.
