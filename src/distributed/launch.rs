@@ -26,7 +26,10 @@ impl std::fmt::Debug for Processes {
 
 impl Processes {
     /// The processes this program was started on: MPI's world when built with the `mpi`
-    /// feature and started on more than one process, else one.
+    /// feature and started on more than one process, else one. Call it once per program (MPI
+    /// is initialised once per process; a second call is an
+    /// [`Error::Communication`](crate::error::Error::Communication)) and run every simulation
+    /// on what it returns.
     pub fn from_environment() -> Result<Self> {
         #[cfg(feature = "mpi")]
         {
@@ -63,7 +66,8 @@ impl Processes {
     }
 
     /// `sim` run on these processes: itself alone, or decomposed over the ranks
-    /// ([`DistributedSimulation::new`](crate::distributed::DistributedSimulation::new)). Every rank passes the same simulation.
+    /// ([`DistributedSimulation::new`](crate::distributed::DistributedSimulation::new)). Every
+    /// rank passes the same simulation.
     pub fn run(&mut self, sim: Simulation) -> Result<Run<'_>> {
         match self {
             Self::One => Ok(Run(Inner::One(Box::new(sim), std::marker::PhantomData))),
