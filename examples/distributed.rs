@@ -124,14 +124,7 @@ fn cells_print(forces: &[Vec<Vector>], barrier: &[BarrierStats]) -> u64 {
         eat(v.y.to_bits());
     }
     for s in barrier {
-        for w in [
-            s.candidates,
-            s.sweeps,
-            s.bounces,
-            s.sticks,
-            s.leaks,
-            s.bead_crossings,
-        ] {
+        for w in s.counts() {
             eat(w);
         }
     }

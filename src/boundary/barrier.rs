@@ -83,21 +83,8 @@ impl Boundary for MembraneBarrier {
     fn apply(&mut self, system: &mut System) -> Result<()> {
         let cells = system.cells.len();
         let idx: Vec<Vec<usize>> = (0..cells).map(|c| system.bead_indices(c)).collect();
-        let p = &mut system.particles;
-        let mut input = BarrierInput {
-            domain: &system.domain,
-            dt: system.dt,
-            position: &mut p.position,
-            velocity: &mut p.velocity,
-            predicted: &mut p.predicted_velocity,
-            previous: &p.previous_position,
-            species: &p.species,
-            id: &p.id,
-            inv_mass: &system.inv_mass,
-            is_membrane: &system.is_membrane,
-            bead_index: &idx,
-        };
-        self.run(&system.cells, &mut input);
+        let (cell_list, mut input) = BarrierInput::of_system(system, &idx);
+        self.run(cell_list, &mut input);
         Ok(())
     }
 

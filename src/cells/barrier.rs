@@ -46,6 +46,21 @@ pub struct BarrierStats {
     pub bead_crossings: u64,
 }
 
+impl BarrierStats {
+    /// The counters in their declaration order (candidates, sweeps, bounces, sticks, leaks,
+    /// bead crossings), for fingerprints and messages.
+    pub fn counts(&self) -> [u64; 6] {
+        [
+            self.candidates,
+            self.sweeps,
+            self.bounces,
+            self.sticks,
+            self.leaks,
+            self.bead_crossings,
+        ]
+    }
+}
+
 impl std::ops::AddAssign for BarrierStats {
     fn add_assign(&mut self, o: Self) {
         self.candidates += o.candidates;
@@ -76,6 +91,39 @@ pub(crate) struct BarrierInput<'a> {
     pub is_membrane: &'a [bool],
     /// Storage index of each bead of each cell, ring order.
     pub bead_index: &'a [Vec<usize>],
+}
+
+impl<'a> BarrierInput<'a> {
+    /// The barrier's view of `system`'s particles, with `bead_index` the storage index of
+    /// each cell's beads in ring order ([`System::bead_indices`](crate::system::System)).
+    pub(crate) fn of_system(
+        system: &'a mut crate::system::System,
+        bead_index: &'a [Vec<usize>],
+    ) -> (&'a [Cell], Self) {
+        let crate::system::System {
+            domain,
+            dt,
+            particles: p,
+            inv_mass,
+            is_membrane,
+            cells,
+            ..
+        } = system;
+        let input = BarrierInput {
+            domain,
+            dt: *dt,
+            position: &mut p.position,
+            velocity: &mut p.velocity,
+            predicted: &mut p.predicted_velocity,
+            previous: &p.previous_position,
+            species: &p.species,
+            id: &p.id,
+            inv_mass,
+            is_membrane,
+            bead_index,
+        };
+        (cells, input)
+    }
 }
 
 /// Old and new bead positions of a cell (storage indices `idx`, ring order) as one continuous

@@ -113,21 +113,8 @@ impl<C: Communicator> Halo<C> {
         let record = if predicted { 10 } else { 8 };
         // This rank's candidates: (key, storage index), in storage order.
         let mine: Vec<usize> = {
-            let p = &mut system.particles;
-            let input = BarrierInput {
-                domain: &system.domain,
-                dt: system.dt,
-                position: &mut p.position,
-                velocity: &mut p.velocity,
-                predicted: &mut p.predicted_velocity,
-                previous: &p.previous_position,
-                species: &p.species,
-                id: &p.id,
-                inv_mass: &system.inv_mass,
-                is_membrane: &system.is_membrane,
-                bead_index: &idx,
-            };
-            candidates(&system.cells, &input)
+            let (cells, input) = BarrierInput::of_system(system, &idx);
+            candidates(cells, &input)
         };
         let grid = system.cell_list.grid();
         let key = |p: &crate::particles::Particles, k: usize| -> u64 {

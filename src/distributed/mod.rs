@@ -467,14 +467,7 @@ impl<C: Communicator> DistributedSimulation<C> {
         let mut data = Vec::new();
         if let Some(stats) = &mine {
             for s in stats {
-                for w in [
-                    s.candidates,
-                    s.sweeps,
-                    s.bounces,
-                    s.sticks,
-                    s.leaks,
-                    s.bead_crossings,
-                ] {
+                for w in s.counts() {
                     data.extend_from_slice(&w.to_le_bytes());
                 }
             }
